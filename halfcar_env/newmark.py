@@ -1,0 +1,258 @@
+"""Compiled Newmark kernels for the half car: a population over a road, and control intervals.
+
+Newmark's method (1959) for eq. (9), ``M a + C v + K x = F``, with the constants
+of the incremental form (Bathe's notation)::
+
+    a0 = 1/(beta dt^2)   a1 = gamma/(beta dt)   a2 = 1/(beta dt)
+    a3 = 1/(2 beta) - 1  a4 = gamma/beta - 1    a5 = dt/2 (gamma/beta - 2)
+    a6 = dt (1 - gamma)  a7 = gamma dt
+
+    K_hat   = K + a1 C + a0 M                                 (once per design)
+    R_{n+1} = F_{n+1} + M (a0 x + a2 v + a3 a) + C (a1 x + a4 v + a5 a)
+    x_{n+1} = K_hat^-1 R_{n+1}
+    a_{n+1} = a0 (x_{n+1} - x_n) - a2 v_n - a3 a_n
+    v_{n+1} = v_n + a6 a_n + a7 a_{n+1}
+
+gamma = 1/2, beta = 1/4 is the average-acceleration rule (unconditionally stable,
+second-order accurate, no numerical damping).
+
+``C q`` is applied element by element (model.py's ``C = sum c_e e e^T``): three
+suspension rates ``e^T q`` and their forces, instead of a dense 5x5 product, so a
+design step costs ~90 multiply-adds. Every design or environment is one *lane*;
+lanes are the last, contiguous axis of every array, so the lane loop vectorises.
+One scalar update, :func:`_lane_step`, is shared by both drivers below: the
+population driver (whole road, RMS only, O(population) memory) and the control
+driver (a few substeps with actuator forces, per-lane roads).
+"""
+
+from __future__ import annotations
+
+from typing import Final
+
+import numba as nb
+import numpy as np
+from numpy.typing import NDArray
+
+from .params import VehicleParams
+
+#: Average-acceleration Newmark rule (gamma, beta).
+AVERAGE_ACCELERATION: Final[tuple[float, float]] = (0.5, 0.25)
+
+# Rows of the per-lane state array (15, n): displacements, velocities, accelerations.
+X0, V0, A0 = 0, 5, 10
+# Rows of the per-lane coefficient array: 15 packed entries of the symmetric K_hat^-1
+# (upper triangle, row-major) followed by c_s, c_f, c_r.
+N_KINV: Final[int] = 15
+N_COEF: Final[int] = N_KINV + 3
+_UPPER = [(i, j) for i in range(5) for j in range(i, 5)]
+
+_FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}  # no 'nnan'/'ninf': NaN must stay visible
+
+
+def newmark_constants(dt: float, gamma: float = 0.5, beta: float = 0.25) -> NDArray[np.float64]:
+    """The constants a0..a7 of the incremental Newmark form (module docstring)."""
+    if not (np.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a positive finite time step [s], got {dt!r}")
+    if not (0.0 < beta <= 0.5 and 0.0 < gamma <= 1.0):
+        raise ValueError(
+            f"Newmark parameters need 0 < beta <= 0.5 and 0 < gamma <= 1, got gamma={gamma}, beta={beta}"
+        )
+    return np.array(
+        [
+            1.0 / (beta * dt * dt),
+            gamma / (beta * dt),
+            1.0 / (beta * dt),
+            1.0 / (2.0 * beta) - 1.0,
+            gamma / beta - 1.0,
+            0.5 * dt * (gamma / beta - 2.0),
+            dt * (1.0 - gamma),
+            gamma * dt,
+        ]
+    )
+
+
+def vehicle_constants(params: VehicleParams) -> NDArray[np.float64]:
+    """The fixed model constants the kernels read, in their order."""
+    p = params
+    return np.array([p.m_c, p.m_s, p.I_s, p.m_tf, p.m_tr, p.c_tf, p.c_tr, p.a, p.b, p.r])
+
+
+def effective_stiffness_inverse(
+    K: NDArray[np.float64], C: NDArray[np.float64], M: NDArray[np.float64], nm: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Packed K_hat^-1 = (K + a1 C + a0 M)^-1 per design, shape (15, n) (lanes last)."""
+    K_hat = K + nm[1] * C + nm[0] * M
+    K_inv = np.linalg.inv(K_hat)
+    return np.ascontiguousarray(np.stack([K_inv[:, i, j] for i, j in _UPPER]))
+
+
+#: Lanes per block: two AVX-512 (or four AVX2) registers of float64 per row.
+LANES: Final[int] = 16
+# Rows of a lane block (a flat buffer of ROWS * LANES floats, row r of lane d at
+# r * LANES + d). One buffer with compile-time offsets lets LLVM prove that rows do not
+# overlap, so it vectorises the lane loop without runtime alias checks.
+ROW_STATE = 0  # 15 rows: x (5), v (5), a (5)
+ROW_KINV = 15  # 15 rows: packed K_hat^-1
+ROW_DAMP = 30  # 3 rows: c_s, c_f, c_r
+ROW_FORCE = 33  # 4 rows: extra generalised forces on z_s, theta, z_tf, z_tr (control driver)
+ROW_SUM = 37  # 3 rows: running sums of squares (population driver)
+ROWS = 40
+
+
+@nb.njit(inline="always", fastmath=_FASTMATH)
+def _lane_step(B, d, veh, nm, F_s, F_th, F_tf, F_tr):  # pragma: no cover - compiled
+    """Advance lane ``d`` of block ``B`` by one Newmark step under generalised forces F."""
+    W = LANES
+    m_c, m_s, I_s, m_tf, m_tr, c_tf, c_tr, a, b, r = veh
+    a0, a1, a2, a3, a4, a5, a6, a7 = nm
+    x_c, x_s, x_t, x_f, x_r = B[0 * W + d], B[1 * W + d], B[2 * W + d], B[3 * W + d], B[4 * W + d]
+    v_c, v_s, v_t, v_f, v_r = B[5 * W + d], B[6 * W + d], B[7 * W + d], B[8 * W + d], B[9 * W + d]
+    w_c, w_s, w_t, w_f, w_r = B[10 * W + d], B[11 * W + d], B[12 * W + d], B[13 * W + d], B[14 * W + d]
+    # p = a0 x + a2 v + a3 a (multiplies M);  q = a1 x + a4 v + a5 a (multiplies C)
+    p_c = a0 * x_c + a2 * v_c + a3 * w_c
+    p_s = a0 * x_s + a2 * v_s + a3 * w_s
+    p_t = a0 * x_t + a2 * v_t + a3 * w_t
+    p_f = a0 * x_f + a2 * v_f + a3 * w_f
+    p_r = a0 * x_r + a2 * v_r + a3 * w_r
+    q_c = a1 * x_c + a4 * v_c + a5 * w_c
+    q_s = a1 * x_s + a4 * v_s + a5 * w_s
+    q_t = a1 * x_t + a4 * v_t + a5 * w_t
+    q_f = a1 * x_f + a4 * v_f + a5 * w_f
+    q_r = a1 * x_r + a4 * v_r + a5 * w_r
+    # C q = sum_e c_e e (e^T q), eq. (11) element by element (model.py)
+    f_seat = B[(ROW_DAMP + 0) * W + d] * (q_c - q_s + r * q_t)
+    f_front = B[(ROW_DAMP + 1) * W + d] * (q_s - a * q_t - q_f)
+    f_rear = B[(ROW_DAMP + 2) * W + d] * (q_s + b * q_t - q_r)
+    R_c = m_c * p_c + f_seat
+    R_s = m_s * p_s - f_seat + f_front + f_rear + F_s
+    R_t = I_s * p_t + r * f_seat - a * f_front + b * f_rear + F_th
+    R_f = m_tf * p_f - f_front + c_tf * q_f + F_tf
+    R_r = m_tr * p_r - f_rear + c_tr * q_r + F_tr
+    # x_{n+1} = K_hat^-1 R (symmetric, packed upper triangle)
+    K = ROW_KINV * W + d
+    k00, k01, k02, k03, k04 = B[K], B[K + W], B[K + 2 * W], B[K + 3 * W], B[K + 4 * W]
+    k11, k12, k13, k14 = B[K + 5 * W], B[K + 6 * W], B[K + 7 * W], B[K + 8 * W]
+    k22, k23, k24 = B[K + 9 * W], B[K + 10 * W], B[K + 11 * W]
+    k33, k34, k44 = B[K + 12 * W], B[K + 13 * W], B[K + 14 * W]
+    y_c = k00 * R_c + k01 * R_s + k02 * R_t + k03 * R_f + k04 * R_r
+    y_s = k01 * R_c + k11 * R_s + k12 * R_t + k13 * R_f + k14 * R_r
+    y_t = k02 * R_c + k12 * R_s + k22 * R_t + k23 * R_f + k24 * R_r
+    y_f = k03 * R_c + k13 * R_s + k23 * R_t + k33 * R_f + k34 * R_r
+    y_r = k04 * R_c + k14 * R_s + k24 * R_t + k34 * R_f + k44 * R_r
+    n_c = a0 * (y_c - x_c) - a2 * v_c - a3 * w_c
+    n_s = a0 * (y_s - x_s) - a2 * v_s - a3 * w_s
+    n_t = a0 * (y_t - x_t) - a2 * v_t - a3 * w_t
+    n_f = a0 * (y_f - x_f) - a2 * v_f - a3 * w_f
+    n_r = a0 * (y_r - x_r) - a2 * v_r - a3 * w_r
+    B[0 * W + d], B[1 * W + d], B[2 * W + d], B[3 * W + d], B[4 * W + d] = y_c, y_s, y_t, y_f, y_r
+    B[5 * W + d] = v_c + a6 * w_c + a7 * n_c
+    B[6 * W + d] = v_s + a6 * w_s + a7 * n_s
+    B[7 * W + d] = v_t + a6 * w_t + a7 * n_t
+    B[8 * W + d] = v_f + a6 * w_f + a7 * n_f
+    B[9 * W + d] = v_r + a6 * w_r + a7 * n_r
+    B[10 * W + d], B[11 * W + d], B[12 * W + d], B[13 * W + d], B[14 * W + d] = n_c, n_s, n_t, n_f, n_r
+
+
+@nb.njit(inline="always")
+def _load_block(B, S, coef, lo, hi):  # pragma: no cover - compiled
+    """Copy lanes lo:hi of S (15, n) and coef (18, n) into block B; pad with lane lo."""
+    W = LANES
+    for d in range(W):
+        j = lo + d if lo + d < hi else lo
+        for i in range(15):
+            B[(ROW_STATE + i) * W + d] = S[i, j]
+        for i in range(N_COEF):
+            B[(ROW_KINV + i) * W + d] = coef[i, j]
+
+
+@nb.njit(parallel=True, fastmath=_FASTMATH, cache=True)
+def _population_rms_kernel(S0, coef, veh, nm, force_f, force_r, road_f, road_r):  # pragma: no cover
+    """Run every lane over the whole road; return sums of squares (3, n) of f1-f3 signals."""
+    W = LANES
+    n_lanes = S0.shape[1]
+    n_steps = force_f.shape[0]
+    sums = np.zeros((3, n_lanes))
+    n_blocks = (n_lanes + W - 1) // W
+    for blk in nb.prange(n_blocks):
+        lo = blk * W
+        hi = min(lo + W, n_lanes)
+        B = np.zeros(ROWS * W)
+        _load_block(B, S0, coef, lo, hi)
+        y_f = road_f[0]
+        y_r = road_r[0]
+        for d in range(W):
+            B[ROW_SUM * W + d] = B[10 * W + d] * B[10 * W + d]
+            B[(ROW_SUM + 1) * W + d] = (B[3 * W + d] - y_f) * (B[3 * W + d] - y_f)
+            B[(ROW_SUM + 2) * W + d] = (B[4 * W + d] - y_r) * (B[4 * W + d] - y_r)
+        for k in range(1, n_steps):
+            F_tf = force_f[k]
+            F_tr = force_r[k]
+            y_f = road_f[k]
+            y_r = road_r[k]
+            for d in range(W):
+                _lane_step(B, d, veh, nm, 0.0, 0.0, F_tf, F_tr)
+                e_f = B[3 * W + d] - y_f
+                e_r = B[4 * W + d] - y_r
+                B[ROW_SUM * W + d] += B[10 * W + d] * B[10 * W + d]
+                B[(ROW_SUM + 1) * W + d] += e_f * e_f
+                B[(ROW_SUM + 2) * W + d] += e_r * e_r
+        for d in range(hi - lo):
+            for i in range(3):
+                sums[i, lo + d] = B[(ROW_SUM + i) * W + d]
+    return sums
+
+
+@nb.njit(parallel=True, fastmath=_FASTMATH, cache=True)
+def _history_kernel(S0, coef, veh, nm, force_f, force_r, out):  # pragma: no cover
+    """Run every lane over the whole road keeping full histories: out (n_steps, 15, n)."""
+    W = LANES
+    n_steps = force_f.shape[0]
+    n_lanes = S0.shape[1]
+    n_blocks = (n_lanes + W - 1) // W
+    for blk in nb.prange(n_blocks):
+        lo = blk * W
+        hi = min(lo + W, n_lanes)
+        B = np.zeros(ROWS * W)
+        _load_block(B, S0, coef, lo, hi)
+        for k in range(n_steps):
+            if k > 0:
+                for d in range(W):
+                    _lane_step(B, d, veh, nm, 0.0, 0.0, force_f[k], force_r[k])
+            for d in range(hi - lo):
+                for i in range(15):
+                    out[k, i, lo + d] = B[i * W + d]
+
+
+def population_sums_of_squares(
+    S0: NDArray[np.float64],
+    coef: NDArray[np.float64],
+    veh: NDArray[np.float64],
+    nm: NDArray[np.float64],
+    force_f: NDArray[np.float64],
+    force_r: NDArray[np.float64],
+    road_f: NDArray[np.float64],
+    road_r: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """Sums over all samples of (seat acc^2, front tire defl^2, rear tire defl^2), (3, n)."""
+    return _population_rms_kernel(
+        np.ascontiguousarray(S0), np.ascontiguousarray(coef), tuple(veh), tuple(nm),
+        np.ascontiguousarray(force_f), np.ascontiguousarray(force_r),
+        np.ascontiguousarray(road_f), np.ascontiguousarray(road_r),
+    )
+
+
+def history(
+    S0: NDArray[np.float64],
+    coef: NDArray[np.float64],
+    veh: NDArray[np.float64],
+    nm: NDArray[np.float64],
+    force_f: NDArray[np.float64],
+    force_r: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """Full state histories (n_steps, 15, n) for a few lanes (memory O(n x steps))."""
+    out = np.empty((force_f.shape[0], 15, S0.shape[1]))
+    _history_kernel(np.ascontiguousarray(S0), np.ascontiguousarray(coef), tuple(veh), tuple(nm),
+                    np.ascontiguousarray(force_f), np.ascontiguousarray(force_r), out)
+    return out
+
+

@@ -1,0 +1,143 @@
+"""Vehicle parameters (Table 2), the design vector (eq. 19) and its bounds (eqs. 25-30).
+
+Geometry follows NOTES item 1: Table 2's labels are shuffled; ``a`` is the distance
+from the sprung-mass centre of gravity to the front axle, ``b`` to the rear axle
+and ``r`` to the seat (on the front side, since the seat attaches at ``z_s - r*theta``
+like the front wheel at ``z_s - a*theta``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Final
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+#: Names of the six design variables of eq. (19), in order.
+DESIGN_NAMES: Final[tuple[str, ...]] = ("k_s", "c_s", "k_f", "c_f", "k_r", "c_r")
+#: Units of the design variables, in the same order.
+DESIGN_UNITS: Final[tuple[str, ...]] = ("N/m", "N s/m", "N/m", "N s/m", "N/m", "N s/m")
+
+#: Lower bounds of eqs. (25)-(30): [k_s, c_s, k_f, c_f, k_r, c_r].
+DESIGN_LOWER: Final[NDArray[np.float64]] = np.array(
+    [8_756.0, 350.0, 35_025.0, 875.0, 35_025.0, 875.0]
+)
+#: Upper bounds of eqs. (25)-(30).
+DESIGN_UPPER: Final[NDArray[np.float64]] = np.array(
+    [87_563.0, 8_756.0, 175_127.0, 14_010.0, 175_127.0, 14_010.0]
+)
+DESIGN_LOWER.flags.writeable = False
+DESIGN_UPPER.flags.writeable = False
+
+#: The paper's Table 3 designs A-D (A and C coincide), [k_s, c_s, k_f, c_f, k_r, c_r].
+PAPER_DESIGNS: Final[dict[str, tuple[float, ...]]] = {
+    "A": (40477.62, 350.00, 50285.53, 3849.29, 35025.00, 1169.51),
+    "B": (40521.98, 2497.55, 50154.66, 1915.35, 35025.00, 875.00),
+    "C": (40477.62, 350.00, 50285.53, 3849.29, 35025.00, 1169.51),
+    "D": (40476.62, 6250.94, 50732.73, 875.00, 35025.00, 1838.14),
+}
+#: The paper's Table 3 objectives [f1 (m/s^2), f2 (m), f3 (m)] for designs A-D.
+PAPER_OBJECTIVES: Final[dict[str, tuple[float, float, float]]] = {
+    "A": (0.02221, 0.00164, 0.00125),
+    "B": (0.02512, 0.00141, 0.00125),
+    "C": (0.02221, 0.00164, 0.00125),
+    "D": (0.03240, 0.00162, 0.00117),
+}
+
+#: A documented mid-range passive design: the centre of the design box.
+DEFAULT_DESIGN: Final[NDArray[np.float64]] = 0.5 * (DESIGN_LOWER + DESIGN_UPPER)
+DEFAULT_DESIGN.flags.writeable = False
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """Fixed parameters of the half-vehicle model (Table 2, SI units)."""
+
+    m_c: float = 132.0  # [kg] seat and driver mass
+    m_s: float = 2040.0  # [kg] sprung mass
+    I_s: float = 4630.0  # [kg m^2] pitch moment of inertia of the sprung mass
+    m_tf: float = 44.0  # [kg] front wheel (unsprung) mass
+    m_tr: float = 44.0  # [kg] rear wheel (unsprung) mass
+    k_tf: float = 262_700.0  # [N/m] front tire stiffness
+    k_tr: float = 262_700.0  # [N/m] rear tire stiffness
+    c_tf: float = 876.0  # [N s/m] front tire damping
+    c_tr: float = 876.0  # [N s/m] rear tire damping
+    a: float = 1.01  # [m] sprung-mass CG to front axle (NOTES item 1)
+    b: float = 2.03  # [m] sprung-mass CG to rear axle
+    r: float = 0.25  # [m] sprung-mass CG to seat, front side
+    g: float = 9.80665  # [m/s^2] gravity, used only for static loads
+
+    def __post_init__(self) -> None:
+        for name, value in self.__dict__.items():
+            if not np.isfinite(value) or value <= 0.0:
+                raise ValueError(
+                    f"VehicleParams.{name} must be a positive finite number, got {value!r}"
+                )
+
+    @property
+    def wheelbase(self) -> float:
+        """a + b [m]; the rear wheel's lag is wheelbase / speed, eq. (20)."""
+        return self.a + self.b
+
+    @property
+    def mass_diagonal(self) -> NDArray[np.float64]:
+        """Diagonal of the mass matrix, eq. (10) [kg, kg, kg m^2, kg, kg]."""
+        return np.array([self.m_c, self.m_s, self.I_s, self.m_tf, self.m_tr])
+
+    @property
+    def static_wheel_loads(self) -> tuple[float, float]:
+        """Static (front, rear) tire loads [N] from the moment balance about the axles."""
+        g = self.g
+        front = g * (self.m_s * self.b + self.m_c * (self.b + self.r)) / self.wheelbase
+        rear = g * (self.m_s * self.a + self.m_c * (self.a - self.r)) / self.wheelbase
+        return front + g * self.m_tf, rear + g * self.m_tr
+
+    def with_changes(self, **changes: float) -> VehicleParams:
+        """A copy with some fields replaced (the dataclass is frozen)."""
+        return replace(self, **changes)
+
+
+def as_design_array(designs: ArrayLike, *, check_bounds: bool = True) -> NDArray[np.float64]:
+    """Validate designs and return them as a C-contiguous (n, 6) float64 array.
+
+    A single design of shape (6,) becomes (1, 6). Raises ``ValueError`` for a wrong
+    shape, a non-finite entry, or (with ``check_bounds``) a value outside eqs. (25)-(30).
+    """
+    X = np.asarray(designs, dtype=np.float64)
+    if X.ndim == 1:
+        X = X[None, :]
+    if X.ndim != 2 or X.shape[1] != 6:
+        raise ValueError(
+            f"designs must have shape (6,) or (n, 6) as [k_s, c_s, k_f, c_f, k_r, c_r] "
+            f"(eq. 19); got shape {np.shape(designs)}"
+        )
+    if X.shape[0] == 0:
+        raise ValueError("designs is empty: pass at least one design of 6 values")
+    bad = ~np.isfinite(X)
+    if bad.any():
+        i, j = np.argwhere(bad)[0]
+        raise ValueError(f"design {i} has a non-finite {DESIGN_NAMES[j]} = {X[i, j]!r}")
+    if check_bounds:
+        tol = 1e-9 * (DESIGN_UPPER - DESIGN_LOWER)
+        low = X < DESIGN_LOWER - tol
+        high = X > DESIGN_UPPER + tol
+        if low.any() or high.any():
+            i, j = np.argwhere(low | high)[0]
+            raise ValueError(
+                f"design {i}: {DESIGN_NAMES[j]} = {X[i, j]:g} {DESIGN_UNITS[j]} is outside "
+                f"the bounds of eqs. (25)-(30), [{DESIGN_LOWER[j]:g}, {DESIGN_UPPER[j]:g}]"
+            )
+    return np.ascontiguousarray(X)
+
+
+def design_from_unit(u: ArrayLike) -> NDArray[np.float64]:
+    """Map actions in [-1, 1]^6 linearly onto the design box (0 -> its centre)."""
+    u = np.clip(np.asarray(u, dtype=np.float64), -1.0, 1.0)
+    return DEFAULT_DESIGN + 0.5 * u * (DESIGN_UPPER - DESIGN_LOWER)
+
+
+def design_to_unit(x: ArrayLike) -> NDArray[np.float64]:
+    """Inverse of :func:`design_from_unit`."""
+    x = np.asarray(x, dtype=np.float64)
+    return 2.0 * (x - DEFAULT_DESIGN) / (DESIGN_UPPER - DESIGN_LOWER)

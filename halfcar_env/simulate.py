@@ -1,0 +1,248 @@
+"""simulate() and evaluate_designs(): road + model + Newmark kernel + metrics.
+
+Conventions, next to the equations they concern:
+
+* Time: samples t_k = k dt from t = 0 until the front wheel reaches the end of the
+  road, T = length / speed (the last sample is the last k with k dt <= T).
+* Road inputs: the front wheel at x = v t sees y(x) and dy/dt = v dy/dx; the rear
+  wheel sees the same road delayed by tau = (a + b)/v, eq. (20). Before it reaches
+  x = 0 (t < tau) it rolls on a flat lead-in at the road's start height.
+* Initial state: at rest (dz/dt = 0) in static equilibrium on the initial road
+  heights, K z_0 = [0, 0, 0, k_tf z_Rf(0), k_tr z_Rr(0)]; the initial accelerations
+  follow from eq. (9) at t = 0, M a_0 = F(0) - K z_0 (only the tire dampers act).
+* Objectives f1-f3, eqs. (22)-(24): RMS over all samples, t = 0 included.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import newmark
+from .model import damping_matrix, mass_matrix, natural_frequencies, stiffness_matrix
+from .params import VehicleParams, as_design_array
+from .road import Road, RoadInputs
+
+PAPER_SPEED = 24.4  # [m/s] section 4.3
+DEFAULT_DT = 1e-3  # [s] (NOTES item 8: resolves the ~70 Hz input and ~13 Hz wheel hop)
+
+
+def validate_run(speed: float, dt: float) -> None:
+    """Speed and dt must be positive finite numbers."""
+    if not (isinstance(speed, (int, float, np.floating)) and np.isfinite(speed) and speed > 0):
+        raise ValueError(f"speed must be a positive finite number [m/s], got {speed!r}")
+    if not (isinstance(dt, (int, float, np.floating)) and np.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a positive finite time step [s], got {dt!r}")
+
+
+def check_time_step(
+    X: NDArray[np.float64], road: Road, speed: float, dt: float, params: VehicleParams
+) -> None:
+    """Reject a dt that cannot resolve the model's highest mode or the road's band.
+
+    Ten steps per period of the highest undamped mode keeps Newmark's period error
+    below ~3 %; the road's highest temporal frequency v n_max (eq. 2) must lie below
+    the Nyquist frequency 1/(2 dt) or the input aliases.
+    """
+    f_max = float(natural_frequencies(X, params).max())
+    dt_max = 1.0 / (10.0 * f_max)
+    if dt > dt_max * (1 + 1e-9):
+        raise ValueError(
+            f"dt = {dt:g} s is too coarse: the highest natural frequency of these designs is "
+            f"{f_max:.1f} Hz and Newmark needs >= 10 steps per period, i.e. dt <= {dt_max:.3g} s"
+        )
+    band = getattr(road, "band", None)
+    if band is not None:
+        f_road = speed * band[1]
+        if f_road >= 0.5 / dt:
+            raise ValueError(
+                f"dt = {dt:g} s is too coarse for the road: at {speed:g} m/s its band reaches "
+                f"{f_road:.1f} Hz (eq. 2), above the Nyquist frequency 1/(2 dt) = {0.5 / dt:.1f} Hz; "
+                f"use dt < {0.5 / f_road:.3g} s"
+            )
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """Everything the kernel needs for a population on one road at one (speed, dt)."""
+
+    inputs: RoadInputs
+    S0: NDArray[np.float64]  # (15, n) initial x, v, a per lane
+    coef: NDArray[np.float64]  # (18, n) packed K_hat^-1 and c_s, c_f, c_r per lane
+    veh: NDArray[np.float64]
+    nm: NDArray[np.float64]
+    force_front: NDArray[np.float64]  # (n_steps,) k_tf z_Rf + c_tf dz_Rf, eq. (13)
+    force_rear: NDArray[np.float64]
+
+
+def lane_coefficients(
+    X: NDArray[np.float64], params: VehicleParams, nm: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Per-lane kernel coefficients (18, n): packed K_hat^-1 then c_s, c_f, c_r."""
+    K = stiffness_matrix(X, params)
+    C = damping_matrix(X, params)
+    kinv = newmark.effective_stiffness_inverse(K, C, mass_matrix(params), nm)
+    return np.ascontiguousarray(np.vstack([kinv, X[:, [1, 3, 5]].T]))
+
+
+def equilibrium_state(
+    X: NDArray[np.float64],
+    params: VehicleParams,
+    z_front: float,
+    zd_front: float,
+    z_rear: float,
+    zd_rear: float,
+) -> NDArray[np.float64]:
+    """Initial lanes (15, n): at rest in static equilibrium on the given road heights."""
+    n = X.shape[0]
+    if z_front == z_rear:
+        # the whole car lifted rigidly: no spring is stretched (K e_rigid = tire terms)
+        x0 = np.tile(np.array([z_front, z_front, 0.0, z_front, z_front])[:, None], (1, n))
+    else:
+        K = stiffness_matrix(X, params)
+        rhs = np.zeros((n, 5))
+        rhs[:, 3] = params.k_tf * z_front
+        rhs[:, 4] = params.k_tr * z_rear
+        x0 = np.linalg.solve(K, rhs[..., None])[..., 0].T
+    S0 = np.zeros((15, n))
+    S0[0:5] = x0
+    # M a0 = F(0) - C*0 - K x0 = tire damper forces only
+    S0[13] = params.c_tf * zd_front / params.m_tf
+    S0[14] = params.c_tr * zd_rear / params.m_tr
+    return S0
+
+
+def prepare(
+    designs: ArrayLike,
+    road: Road,
+    speed: float,
+    dt: float,
+    params: VehicleParams | None = None,
+    gamma: float = 0.5,
+    beta: float = 0.25,
+    check_bounds: bool = True,
+) -> tuple[NDArray[np.float64], Prepared]:
+    """Validate everything and build the kernel's inputs."""
+    params = params or VehicleParams()
+    if not isinstance(road, Road):
+        raise ValueError(f"road must be a halfcar_env.Road, got {type(road).__name__}")
+    validate_run(speed, dt)
+    X = as_design_array(designs, check_bounds=check_bounds)
+    check_time_step(X, road, float(speed), float(dt), params)
+    nm = newmark.newmark_constants(float(dt), gamma, beta)
+    inputs = road.sample(float(speed), float(dt), params.wheelbase)
+    force_front = params.k_tf * inputs.z_front + params.c_tf * inputs.zd_front  # eq. (13)
+    force_rear = params.k_tr * inputs.z_rear + params.c_tr * inputs.zd_rear
+    S0 = equilibrium_state(
+        X, params, inputs.z_front[0], inputs.zd_front[0], inputs.z_rear[0], inputs.zd_rear[0]
+    )
+    prep = Prepared(
+        inputs=inputs,
+        S0=S0,
+        coef=lane_coefficients(X, params, nm),
+        veh=newmark.vehicle_constants(params),
+        nm=nm,
+        force_front=force_front,
+        force_rear=force_rear,
+    )
+    return X, prep
+
+
+def evaluate_designs(
+    designs: ArrayLike,
+    road: Road,
+    speed: float = PAPER_SPEED,
+    dt: float = DEFAULT_DT,
+    params: VehicleParams | None = None,
+    *,
+    gamma: float = 0.5,
+    beta: float = 0.25,
+    check_bounds: bool = True,
+) -> NDArray[np.float64]:
+    """Objectives f1, f2, f3 (eqs. 22-24) of a population, shape (n, 3).
+
+    f1 is the RMS seat acceleration [m/s^2], f2 and f3 the RMS front and rear tire
+    deflections [m]. The whole population runs through one compiled Newmark call;
+    memory is O(n), no time histories are kept.
+    """
+    X, prep = prepare(designs, road, speed, dt, params, gamma, beta, check_bounds)
+    sums = newmark.population_sums_of_squares(
+        prep.S0, prep.coef, prep.veh, prep.nm, prep.force_front, prep.force_rear,
+        prep.inputs.z_front, prep.inputs.z_rear,
+    )
+    F = np.sqrt(sums.T / prep.inputs.t.shape[0])
+    if not np.all(np.isfinite(F)):
+        raise FloatingPointError("the Newmark integration produced a non-finite response")
+    return F
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Time histories of one design on one road. Arrays are (5, n_t) for z, zd, zdd."""
+
+    design: NDArray[np.float64]
+    params: VehicleParams
+    road_inputs: RoadInputs
+    z: NDArray[np.float64]  # [m, m, rad, m, m]
+    zd: NDArray[np.float64]  # first derivatives
+    zdd: NDArray[np.float64]  # second derivatives
+
+    @property
+    def t(self) -> NDArray[np.float64]:
+        return self.road_inputs.t
+
+    @property
+    def seat_acceleration(self) -> NDArray[np.float64]:
+        return self.zdd[0]
+
+    @property
+    def tire_deflection_front(self) -> NDArray[np.float64]:
+        """z_tf - z_Rf [m] (eq. 23's signal)."""
+        return self.z[3] - self.road_inputs.z_front
+
+    @property
+    def tire_deflection_rear(self) -> NDArray[np.float64]:
+        """z_tr - z_Rr [m] (eq. 24's signal)."""
+        return self.z[4] - self.road_inputs.z_rear
+
+    @cached_property
+    def objectives(self) -> NDArray[np.float64]:
+        """[f1, f2, f3] of eqs. (22)-(24)."""
+        rms = lambda s: float(np.sqrt(np.mean(s * s)))  # noqa: E731
+        return np.array(
+            [rms(self.seat_acceleration), rms(self.tire_deflection_front), rms(self.tire_deflection_rear)]
+        )
+
+
+def simulate(
+    design: ArrayLike,
+    road: Road,
+    speed: float = PAPER_SPEED,
+    dt: float = DEFAULT_DT,
+    params: VehicleParams | None = None,
+    *,
+    gamma: float = 0.5,
+    beta: float = 0.25,
+    check_bounds: bool = True,
+) -> SimulationResult:
+    """Time histories of one design (6 values of eq. 19) on ``road``."""
+    X, prep = prepare(design, road, speed, dt, params, gamma, beta, check_bounds)
+    if X.shape[0] != 1:
+        raise ValueError(f"simulate takes one design of 6 values; got {X.shape[0]} (use evaluate_designs)")
+    hist = newmark.history(prep.S0, prep.coef, prep.veh, prep.nm, prep.force_front, prep.force_rear)
+    states = hist[:, :, 0].T  # (15, n_t)
+    if not np.all(np.isfinite(states)):
+        raise FloatingPointError("the Newmark integration produced a non-finite response")
+    for arr in (states,):
+        arr.flags.writeable = False
+    return SimulationResult(
+        design=X[0],
+        params=params or VehicleParams(),
+        road_inputs=prep.inputs,
+        z=states[0:5],
+        zd=states[5:10],
+        zdd=states[10:15],
+    )
