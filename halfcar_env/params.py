@@ -87,11 +87,10 @@ class VehicleParams:
 
     @property
     def static_wheel_loads(self) -> tuple[float, float]:
-        """Static (front, rear) tire loads [N] from the moment balance about the axles."""
-        g = self.g
-        front = g * (self.m_s * self.b + self.m_c * (self.b + self.r)) / self.wheelbase
-        rear = g * (self.m_s * self.a + self.m_c * (self.a - self.r)) / self.wheelbase
-        return front + g * self.m_tf, rear + g * self.m_tr
+        """Static (front, rear) tire loads [N] (see :func:`halfcar_env.metrics.static_wheel_loads`)."""
+        from .metrics import static_wheel_loads
+
+        return static_wheel_loads(self.m_c, self.m_s, self.m_tf, self.m_tr, self.a, self.b, self.r, self.g)
 
     def with_changes(self, **changes: float) -> VehicleParams:
         """A copy with some fields replaced (the dataclass is frozen)."""
