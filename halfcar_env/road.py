@@ -1,0 +1,662 @@
+"""Road profiles: ISO 8608 classes, Shinozuka-Jan synthesis (eq. 3), measured roads.
+
+A :class:`Road` is a height profile y(x) over distance x [m], stored as a piecewise
+cubic Hermite curve (node distances, heights and slopes).  Synthetic roads are
+generated in the *spatial* domain from the ISO 8608 displacement PSD, eq. (1), so a
+single road serves every speed; :meth:`Road.sample` turns it into the time-domain
+wheel inputs of the half-car model for one speed, including the rear-wheel lag of
+eq. (20) and the road vertical velocity needed by the tire damping of eq. (13)
+(NOTES item 3).
+
+Paper: Fossati & Miguel, section 2; interpretations in NOTES.md items 4, 5, 8.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import math
+import os
+import tempfile
+import threading
+from collections import OrderedDict
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import scipy.fft
+from numpy.typing import ArrayLike, NDArray
+from scipy.interpolate import CubicSpline
+
+__all__ = [
+    "DEFAULT_BAND", "ISO8608_LIMITS", "N0", "ROAD_CLASSES", "WAVINESS", "Road", "RoadInputs",
+    "harmonic_amplitudes", "psd_displacement", "psd_integral", "temporal_psd",
+]  # fmt: skip
+
+N0: float = 0.1
+"""Reference spatial frequency n0 of eq. (1) [cycle/m]."""
+
+WAVINESS: float = 2.0
+"""Waviness w of eq. (1) (the paper's "wavelength distribution")."""
+
+DEFAULT_BAND: tuple[float, float] = (0.011, 2.83)
+"""ISO 8608 spatial-frequency band [cycle/m] (NOTES item 8)."""
+
+# Table 1 is garbled in the paper; these are the standard's values (NOTES item 4),
+# G_d(n0) in m^3 as (lower limit, geometric mean, upper limit).
+ISO8608_LIMITS: dict[str, tuple[float | None, float, float | None]] = {
+    "A": (None, 16e-6, 32e-6),
+    "B": (32e-6, 64e-6, 128e-6),
+    "C": (128e-6, 256e-6, 512e-6),
+    "D": (512e-6, 1024e-6, 2048e-6),
+    "E": (2048e-6, 4096e-6, 8192e-6),
+    "F": (8192e-6, 16384e-6, 32768e-6),
+    "G": (32768e-6, 65536e-6, 131072e-6),
+    "H": (131072e-6, 262144e-6, None),
+}
+
+ROAD_CLASSES: dict[str, float] = {c: lim[1] for c, lim in ISO8608_LIMITS.items()}
+"""Geometric-mean G_d(n0) [m^3] of each ISO 8608 class."""
+
+_LEVELS = {"lower": 0, "mean": 1, "upper": 2}
+# Node spacing of synthetic roads: 16 nodes per shortest wavelength keeps the cubic
+# Hermite interpolation error near 1e-4 of that harmonic's amplitude.
+_NODES_PER_WAVELENGTH = 16
+_CACHE_SIZE = 8
+# Guard against a typo in dt/speed allocating gigabytes.
+_MAX_SAMPLES = 20_000_000
+
+
+# ----------------------------------------------------------------------------- PSD
+
+
+def _positive_finite(name: str, value: Any, allow_zero: bool = False) -> float:
+    what = "a finite number >= 0" if allow_zero else "a positive finite number"
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be {what}, got {value!r}") from None
+    if not (math.isfinite(v) and (v > 0.0 or (allow_zero and v == 0.0))):
+        raise ValueError(f"{name} must be {what}, got {value!r}")
+    return v
+
+
+def _check_band(band: Any) -> tuple[float, float]:
+    try:
+        lo, hi = (float(b) for b in band)
+    except (TypeError, ValueError):
+        raise ValueError(f"band must be a pair (n_lo, n_hi) [cycle/m], got {band!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < lo < hi):
+        raise ValueError(f"band must satisfy 0 < n_lo < n_hi (finite) [cycle/m], got {band!r}")
+    return lo, hi
+
+
+def psd_displacement(n: ArrayLike, gd_n0: float, w: float = WAVINESS) -> NDArray[np.float64]:
+    """ISO 8608 displacement PSD G_d(n) [m^3] at spatial frequencies n > 0 [cycle/m].
+
+    eq. (1): G_d(n) = G_d(n0) (n / n0)^-w, one-sided (its integral over n >= 0 is the
+    height variance).
+    """
+    g0 = _positive_finite("gd_n0", gd_n0)
+    w = _positive_finite("w (waviness)", w)
+    na = np.asarray(n, dtype=np.float64)
+    if not (np.isfinite(na).all() and (na > 0.0).all()):
+        raise ValueError("spatial frequencies n must be finite and > 0 [cycle/m]")
+    return g0 * (na / N0) ** (-w)  # eq. (1)
+
+
+def temporal_psd(
+    f: ArrayLike, gd_n0: float, speed: float, w: float = WAVINESS
+) -> NDArray[np.float64]:
+    """Displacement PSD in time, G_d(f) [m^2 s], seen at constant speed [m/s].
+
+    eq. (2): G_d(f) = G_d(n = f / v) / v, the spatial PSD converted to temporal
+    frequency f [Hz].
+    """
+    v = _positive_finite("speed", speed)
+    fa = np.asarray(f, dtype=np.float64)
+    if not (np.isfinite(fa).all() and (fa > 0.0).all()):
+        raise ValueError("temporal frequencies f must be finite and > 0 [Hz]")
+    return psd_displacement(fa / v, gd_n0, w) / v  # eq. (2)
+
+
+def psd_integral(
+    n_a: ArrayLike, n_b: ArrayLike, gd_n0: float, w: float = WAVINESS
+) -> NDArray[np.float64]:
+    """Closed-form integral of G_d(n), eq. (1), from n_a to n_b (0 < n_a <= n_b) [m^2].
+
+    Over a whole band this is the profile's height variance.  Written with
+    log1p/expm1 so that narrow bins (n_b - n_a << n_a) keep full relative precision.
+    """
+    g0 = _positive_finite("gd_n0", gd_n0)
+    w = _positive_finite("w (waviness)", w)
+    a = np.asarray(n_a, dtype=np.float64)
+    b = np.asarray(n_b, dtype=np.float64)
+    if not (np.isfinite(a).all() and np.isfinite(b).all() and (a > 0).all() and (b >= a).all()):
+        raise ValueError("psd_integral needs finite 0 < n_a <= n_b [cycle/m]")
+    log_ratio = np.log1p((b - a) / a)  # ln(n_b / n_a)
+    if w == 1.0:
+        return g0 * N0 * log_ratio  # integral of n^-1 is ln n
+    # integral of n^-w is n^(1-w) / (1-w): a^(1-w) [(b/a)^(1-w) - 1] / (1-w)
+    return g0 * N0**w * a ** (1.0 - w) * np.expm1((1.0 - w) * log_ratio) / (1.0 - w)
+
+
+def harmonic_amplitudes(
+    gd_n0: float, length: float, band: tuple[float, float] = DEFAULT_BAND, w: float = WAVINESS
+) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
+    """Harmonics of eq. (3) for one road segment: (centres n_k, amplitudes A_k, dn).
+
+    The band is cut into M = ceil((n_hi - n_lo) L) equal bins of width
+    dn = (n_hi - n_lo) / M <= 1/L, so the synthetic road's period 1/dn is at least
+    its length (it never repeats).  Eq. (3)'s sqrt(2 G(f_k) df_k) is taken with
+    G df replaced by the exact integral of eq. (1) over bin k, so
+    sum(A_k^2 / 2) equals the band variance exactly, not only as dn -> 0.
+    """
+    length = _positive_finite("segment length", length)
+    n_lo, n_hi = _check_band(band)
+    span = (n_hi - n_lo) * length
+    # The tiny relative shave stops float noise (e.g. 282.00000000000006) adding a bin.
+    m = max(1, math.ceil(span * (1.0 - 1e-12)))
+    dn = (n_hi - n_lo) / m
+    edges = n_lo + dn * np.arange(m + 1, dtype=np.float64)
+    edges[-1] = n_hi
+    amplitudes = np.sqrt(2.0 * psd_integral(edges[:-1], edges[1:], gd_n0, w))  # eq. (3)
+    centres = n_lo + dn * (np.arange(m, dtype=np.float64) + 0.5)
+    return centres, amplitudes, dn
+
+
+def _eq3_direct(
+    x: float, centres: NDArray[np.float64], amps: NDArray[np.float64], phases: NDArray[np.float64]
+) -> tuple[float, float]:
+    """Height and slope of eq. (3) at one distance x, summed term by term."""
+    arg = 2.0 * np.pi * centres * x + phases
+    y = float(np.sum(amps * np.cos(arg)))  # eq. (3)
+    dydx = float(-np.sum(amps * 2.0 * np.pi * centres * np.sin(arg)))  # d/dx of eq. (3)
+    return y, dydx
+
+
+def _synthesise_segment(
+    gd_n0: float, length: float, band: tuple[float, float], w: float, rng: np.random.Generator
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Nodes (x, y, dy/dx) of one eq. (3) realisation on [0, length], x from 0.
+
+    Phases are drawn as ``rng.uniform(0, 2*pi, M)`` (Shinozuka & Jan: independent,
+    uniform in [0, 2pi)).  The cosine sum is evaluated on a uniform grid by one
+    inverse FFT: with n_k = n_s + k dn and grid x_j = j P / N (P = 1/dn),
+    y_j = Re[exp(2 pi i n_s x_j) sum_k c_k exp(2 pi i k j / N)], c_k = A_k e^{i psi_k}.
+    Slopes use the same transform with c_k 2 pi i n_k, i.e. the exact derivative of
+    eq. (3) rather than finite differences.
+    """
+    n_lo, n_hi = band
+    centres, amps, dn = harmonic_amplitudes(gd_n0, length, band, w)
+    m = centres.size
+    phases = rng.uniform(0.0, 2.0 * np.pi, m)
+    period = 1.0 / dn
+    dx_max = 1.0 / (_NODES_PER_WAVELENGTH * n_hi)
+    n_fft = scipy.fft.next_fast_len(max(math.ceil(period / dx_max), m))
+    h = period / n_fft
+
+    coeffs = np.zeros((2, n_fft), dtype=np.complex128)
+    coeffs[0, :m] = amps * np.exp(1j * phases)
+    coeffs[1, :m] = coeffs[0, :m] * (2j * np.pi * centres)  # derivative of each term
+    sums = scipy.fft.ifft(coeffs, axis=1)
+    sums *= n_fft
+
+    # Grid nodes strictly inside [0, L); one closer than h/100 to L is dropped so the
+    # last interval never degenerates.  M >= (n_hi - n_lo) L gives L <= P, hence
+    # n_grid <= n_fft.
+    n_grid = math.ceil(length / h - 0.01)
+    j = np.arange(n_grid)
+    sums = sums[:, :n_grid]
+
+    nodes = np.empty((3, n_grid + 1), dtype=np.float64)  # rows: x, y, dy/dx
+    nodes[0, :n_grid] = j * h
+    nodes[1:, :n_grid] = (sums * _carrier(2.0 * np.pi * (n_lo + 0.5 * dn) * h, n_grid)).real
+    # Node at exactly L, from eq. (3) directly (O(M) work).
+    nodes[0, n_grid] = length
+    nodes[1, n_grid], nodes[2, n_grid] = _eq3_direct(length, centres, amps, phases)
+    return nodes[0], nodes[1], nodes[2]
+
+
+def _carrier(step: float, n: int) -> NDArray[np.complex128]:
+    """exp(1j * step * j) for j = 0 .. n-1, accurate to a few ulp.
+
+    Computed as an outer product of two short exp tables (j = q B + r) because one
+    complex exp per node was the largest cost of synthesis after the FFT.
+    """
+    b = max(1, math.isqrt(n))
+    fine = np.exp(1j * step * np.arange(b))
+    coarse = np.exp(1j * (step * b) * np.arange(-(-n // b)))
+    return (coarse[:, None] * fine[None, :]).ravel()[:n]
+
+
+# ---------------------------------------------------------------------- data types
+
+
+def _readonly(a: ArrayLike) -> NDArray[np.float64]:
+    arr = np.array(a, dtype=np.float64)  # private copy: never freeze a caller's array
+    arr.flags.writeable = False
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class RoadInputs:
+    """Time-domain road inputs under both wheels for one (speed, dt, wheelbase).
+
+    ``z_*`` are road heights [m] and ``zd_*`` road vertical velocities [m/s] under
+    the front and rear wheel at times ``t`` [s].  All arrays are read-only.
+    """
+
+    t: NDArray[np.float64]
+    z_front: NDArray[np.float64]
+    zd_front: NDArray[np.float64]
+    z_rear: NDArray[np.float64]
+    zd_rear: NDArray[np.float64]
+    speed: float
+    dt: float
+    wheelbase: float
+
+    def __post_init__(self) -> None:
+        n = np.shape(self.t)
+        for name in ("t", "z_front", "zd_front", "z_rear", "zd_rear"):
+            arr = _readonly(getattr(self, name))
+            if arr.ndim != 1 or arr.shape != n:
+                raise ValueError(f"RoadInputs.{name} must be 1-D with shape {n}, got {arr.shape}")
+            object.__setattr__(self, name, arr)
+
+    @property
+    def n_steps(self) -> int:
+        """Number of time samples."""
+        return int(self.t.size)
+
+    @property
+    def tau(self) -> float:
+        """Rear-wheel lag [s], eq. (20): tau = (a + b) / v."""
+        return self.wheelbase / self.speed
+
+
+_META = ("road_class", "segments", "band", "seed", "level", "waviness")
+
+
+class Road:
+    """Immutable road height profile y(x) as a piecewise cubic Hermite curve.
+
+    ``x_nodes`` start at 0 and increase strictly; ``y_nodes`` are heights [m] and
+    ``dydx_nodes`` slopes [-] (all read-only).  Between nodes the height is the cubic
+    Hermite interpolant and the slope its exact derivative, so the curve is C1.
+    Outside [0, length] the road holds its end height with zero slope: a flat lead-in
+    and run-out, needed because the rear wheel starts a wheelbase *behind* x = 0.
+
+    Build one with :meth:`iso8608` (synthetic), :meth:`from_samples` or
+    :meth:`from_csv` (measured), or directly from node arrays.  Metadata:
+    ``road_class`` (single-class synthetic roads), ``segments`` ((class, start [m],
+    end [m]) per synthetic segment, empty for measured roads), and for synthetic
+    roads ``band``, ``seed`` (the int seed, None for a Generator), ``level``,
+    ``waviness``.
+    """
+
+    __slots__ = ("x_nodes", "y_nodes", "dydx_nodes", "_h", *_META, "_cache", "_lock")
+
+    x_nodes: NDArray[np.float64]
+    y_nodes: NDArray[np.float64]
+    dydx_nodes: NDArray[np.float64]
+    road_class: str | None
+    segments: tuple[tuple[str, float, float], ...]
+    band: tuple[float, float] | None
+    seed: int | None
+    level: str | None
+    waviness: float | None
+    _h: NDArray[np.float64]
+    _cache: OrderedDict[tuple[float, float, float], RoadInputs]
+    _lock: threading.Lock
+
+    def __init__(
+        self,
+        x_nodes: ArrayLike,
+        y_nodes: ArrayLike,
+        dydx_nodes: ArrayLike,
+        *,
+        road_class: str | None = None,
+        segments: Sequence[tuple[str, float, float]] = (),
+        band: tuple[float, float] | None = None,
+        seed: int | None = None,
+        level: str | None = None,
+        waviness: float | None = None,
+    ) -> None:
+        x, y, s = _check_profile(x_nodes=x_nodes, y_nodes=y_nodes, dydx_nodes=dydx_nodes)
+        if x[0] != 0.0:
+            raise ValueError(f"x_nodes must start at 0, got {x[0]}")
+        if road_class is not None and road_class not in ISO8608_LIMITS:
+            raise ValueError(f"road_class must be None or one of {', '.join(ISO8608_LIMITS)}")
+        setter = object.__setattr__  # bypass the immutability guard, here only
+        for name, value in (("x_nodes", x), ("y_nodes", y), ("dydx_nodes", s), ("_h", np.diff(x))):
+            setter(self, name, _readonly(value))
+        meta = (road_class, tuple(segments), band, seed, level, waviness)
+        for name, value in zip(_META, meta):
+            setter(self, name, value)
+        setter(self, "_cache", OrderedDict())
+        setter(self, "_lock", threading.Lock())
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError(f"Road is immutable; cannot set {name!r}")
+
+    def __delattr__(self, name: str) -> None:
+        raise AttributeError(f"Road is immutable; cannot delete {name!r}")
+
+    # The sample cache and its lock are per-process scratch: not pickled.
+    def __getstate__(self) -> dict[str, Any]:
+        return {k: getattr(self, k) for k in ("x_nodes", "y_nodes", "dydx_nodes", *_META)}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        Road.__init__(self, **state)
+
+    def __repr__(self) -> str:
+        classes = "".join(c for c, _, _ in self.segments)
+        kind = f"classes={classes!r}" if classes else "measured"
+        return f"Road({kind}, length={self.length:g} m, nodes={self.x_nodes.size})"
+
+    @property
+    def length(self) -> float:
+        """Road length [m] (distance of the last node)."""
+        return float(self.x_nodes[-1])
+
+    def evaluate(self, x: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Height [m] and slope dy/dx [-] at distances x [m] (one node search for both)."""
+        xa = np.asarray(x, dtype=np.float64)
+        if not np.isfinite(xa).all():
+            raise ValueError("road distance x must be finite (got NaN or inf)")
+        xf, xn = xa.ravel(), self.x_nodes
+        i = np.searchsorted(xn, xf, side="right") - 1
+        np.clip(i, 0, xn.size - 2, out=i)
+        h = self._h[i]
+        # Pinning t to [0, 1] makes x < 0 return y_0 and x > L return y_L exactly.
+        t = np.clip((xf - xn[i]) / h, 0.0, 1.0)
+        t2 = t * t
+        t3 = t2 * t
+        y0, y1 = self.y_nodes[i], self.y_nodes[i + 1]
+        m0, m1 = self.dydx_nodes[i], self.dydx_nodes[i + 1]
+        # cubic Hermite basis h00, h10, h01, h11 ...
+        y = (2.0 * t3 - 3.0 * t2 + 1.0) * y0 + (t3 - 2.0 * t2 + t) * h * m0
+        y += (3.0 * t2 - 2.0 * t3) * y1 + (t3 - t2) * h * m1
+        # ... and the derivative of the same cubic with respect to x
+        s = (6.0 * t2 - 6.0 * t) * (y0 - y1) / h + (3.0 * t2 - 4.0 * t + 1.0) * m0
+        s += (3.0 * t2 - 2.0 * t) * m1
+        s[(xf < 0.0) | (xf > xn[-1])] = 0.0  # flat lead-in / run-out
+        return y.reshape(xa.shape), s.reshape(xa.shape)
+
+    def height(self, x: ArrayLike) -> NDArray[np.float64]:
+        """Road height [m] at distances x [m] (scalar in gives a 0-d array)."""
+        return self.evaluate(x)[0]
+
+    def slope(self, x: ArrayLike) -> NDArray[np.float64]:
+        """Road slope dy/dx [-] at distances x [m] (0 outside [0, length])."""
+        return self.evaluate(x)[1]
+
+    def vertical_velocity(self, x: ArrayLike, speed: float) -> NDArray[np.float64]:
+        """Road vertical velocity [m/s] seen by a wheel at x moving at speed [m/s].
+
+        dz_R/dt = v dy/dx, the input of the tire damping term in eq. (13) (NOTES item 3).
+        """
+        v = float(speed)
+        if not math.isfinite(v):
+            raise ValueError(f"speed must be finite [m/s], got {speed!r}")
+        return v * self.slope(x)
+
+    def sample(self, speed: float, dt: float, wheelbase: float) -> RoadInputs:
+        """Wheel inputs at t_k = k dt, k = 0 .. n_steps - 1, for a constant speed.
+
+        n_steps = floor(length / speed / dt + 1e-9) + 1: the run ends when the front
+        wheel reaches the road end.  The front wheel is at x = v t and the rear wheel
+        at x = v t - wheelbase, i.e. the same road delayed by tau = wheelbase / v,
+        eq. (20); while t < tau the rear wheel is on the flat lead-in.  Results are
+        cached per (speed, dt, wheelbase) (LRU, 8 entries): a repeat call returns the
+        same read-only object.
+        """
+        v = _positive_finite("speed [m/s]", speed)
+        step = _positive_finite("dt [s]", dt)
+        wb = _positive_finite("wheelbase [m]", wheelbase, allow_zero=True)
+        key = (v, step, wb)
+        with self._lock:
+            hit = self._cache.get(key)
+            if hit is not None:
+                self._cache.move_to_end(key)
+                return hit
+        n_steps = math.floor(self.length / v / step + 1e-9) + 1
+        if n_steps > _MAX_SAMPLES:
+            raise ValueError(
+                f"sampling {self.length:g} m at speed {v:g} m/s with dt {step:g} s needs "
+                f"{n_steps} steps, more than the limit {_MAX_SAMPLES}; increase dt"
+            )
+        t = np.arange(n_steps, dtype=np.float64) * step
+        x_front = v * t
+        z_f, s_f = self.evaluate(x_front)
+        z_r, s_r = self.evaluate(x_front - wb)  # eq. (20): rear lags by wb / v
+        inputs = RoadInputs(
+            t=t, z_front=z_f, zd_front=v * s_f, z_rear=z_r, zd_rear=v * s_r,
+            speed=v, dt=step, wheelbase=wb,
+        )  # fmt: skip
+        with self._lock:
+            self._cache[key] = inputs
+            self._cache.move_to_end(key)
+            while len(self._cache) > _CACHE_SIZE:
+                self._cache.popitem(last=False)
+        return inputs
+
+    # -------------------------------------------------------------- constructors
+
+    @classmethod
+    def iso8608(
+        cls,
+        classes: str | Sequence[str] = "C",
+        segment_length: float | Sequence[float] = 100.0,
+        seed: int | np.random.Generator | None = None,
+        band: tuple[float, float] = DEFAULT_BAND,
+        level: str = "mean",
+        w: float = WAVINESS,
+    ) -> Road:
+        """Synthetic ISO 8608 road: one eq. (3) segment per class letter, in order.
+
+        ``Road.iso8608("ABC", 100.0, seed=0)`` is the paper's section 4.3 road (300 m;
+        segment lengths are not given in the paper, NOTES item 5).  ``segment_length``
+        is one length for all segments or one per class [m].  ``level`` picks G_d(n0)
+        from :data:`ISO8608_LIMITS` ("lower", "mean" or "upper").  ``seed`` is an int,
+        a ``numpy.random.Generator`` (used and advanced in place) or None (fresh
+        entropy); segments draw their phases from it in order.
+
+        Heights are eq. (3) as it stands, so y(0) is a random, zero-mean value, not 0.
+        Segments are synthesised independently and joined continuously: each is
+        shifted vertically to start at the height where the previous one ended.  The
+        slope is not matched; the junction node keeps the ending segment's slope, so
+        the next segment's first node interval (about 2 cm) blends the two.
+        """
+        letters = _check_classes(classes)
+        lengths = _check_lengths(segment_length, len(letters))
+        band = _check_band(band)
+        w = _positive_finite("w (waviness)", w)
+        if level not in _LEVELS:
+            raise ValueError(f"level must be one of {', '.join(map(repr, _LEVELS))}, got {level!r}")
+        g0s: list[float] = []
+        for c in letters:
+            g0 = ISO8608_LIMITS[c][_LEVELS[level]]
+            if g0 is None:
+                raise ValueError(f"ISO 8608 class {c} has no {level} limit; choose another level")
+            g0s.append(g0)
+        rng, seed_int = _make_rng(seed)
+
+        xs: list[NDArray[np.float64]] = []
+        ys: list[NDArray[np.float64]] = []
+        ss: list[NDArray[np.float64]] = []
+        segments: list[tuple[str, float, float]] = []
+        start, y_prev = 0.0, 0.0
+        for k, (c, g0, seg_len) in enumerate(zip(letters, g0s, lengths)):
+            x, y, s = _synthesise_segment(g0, seg_len, band, w, rng)
+            if k > 0:
+                # Continue from the previous end height and drop the duplicated
+                # junction node (x[0] + start is the previous segment's last node).
+                y = y + (y_prev - y[0])
+                x, y, s = x[1:] + start, y[1:], s[1:]
+            xs.append(x)
+            ys.append(y)
+            ss.append(s)
+            end = start + seg_len  # equals x[-1]: same float operation
+            segments.append((c, start, end))
+            start, y_prev = end, float(y[-1])
+
+        return cls(
+            np.concatenate(xs), np.concatenate(ys), np.concatenate(ss),
+            road_class=letters[0] if len(set(letters)) == 1 else None,
+            segments=segments, band=band, seed=seed_int, level=level, waviness=w,
+        )  # fmt: skip
+
+    @classmethod
+    def from_samples(cls, x: ArrayLike, y: ArrayLike) -> Road:
+        """Measured road from heights y [m] at distances x [m].
+
+        x must be 1-D, finite and strictly increasing, with at least 2 points; it is
+        shifted to start at 0.  The curve is scipy's CubicSpline(x, y) (not-a-knot):
+        node slopes come from the spline, so the Hermite curve equals that spline.
+        """
+        xa, ya = _check_profile(x=x, y=y)
+        xa, _ = _check_profile(x=xa - xa[0], y=ya)  # the shift can merge near-equal points
+        slopes = CubicSpline(xa, ya)(xa, 1)
+        return cls(xa, ya, slopes)
+
+    @classmethod
+    def from_csv(cls, path: str | os.PathLike[str]) -> Road:
+        """Measured road from a CSV file of ``distance [m],height [m]`` rows.
+
+        One header row is allowed (detected as a non-numeric first row); blank lines
+        are skipped.  Malformed content raises ValueError naming the line number.
+        """
+        return cls.from_samples(*_read_csv(path))
+
+    def to_csv(self, path: str | os.PathLike[str], n_points: int | None = None) -> None:
+        """Write ``distance [m],height [m]`` rows to path, atomically.
+
+        With n_points None the nodes are written; otherwise n_points >= 2 equally
+        spaced samples over [0, length].  Reading the file back with :meth:`from_csv`
+        gives a spline through the same points.
+        """
+        if n_points is None:
+            x, y = self.x_nodes, self.y_nodes
+        else:
+            ok = isinstance(n_points, (int, np.integer)) and not isinstance(n_points, bool)
+            if not ok or n_points < 2:
+                raise ValueError(f"n_points must be None or an int >= 2, got {n_points!r}")
+            x = np.linspace(0.0, self.length, int(n_points))
+            y = self.height(x)
+        target = Path(path)
+        body = "".join(f"{xi:.17g},{yi:.17g}\n" for xi, yi in zip(x.tolist(), y.tolist()))
+        # Temp file in the same directory, then os.replace: readers never see a
+        # half-written road, even if this process dies mid-write.
+        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+        try:
+            with os.fdopen(fd, "w", newline="", encoding="utf-8") as f:
+                f.write("distance [m],height [m]\n")
+                f.write(body)
+                f.flush()
+                os.fsync(f.fileno())
+            os.chmod(tmp, 0o644)  # mkstemp creates 0600; a road file is not secret
+            os.replace(tmp, target)
+        except BaseException:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(tmp)
+            raise
+
+
+# ----------------------------------------------------------------- CSV / validation
+
+
+def _read_csv(path: str | os.PathLike[str]) -> tuple[list[float], list[float]]:
+    """Distances and heights of a road CSV; ValueError names the offending line."""
+    xs: list[float] = []
+    ys: list[float] = []
+    line = 0
+    seen_row = False  # a header is allowed only as the first non-blank row
+
+    def fail(problem: str) -> ValueError:
+        return ValueError(f"{path} line {max(line, 1)}: {problem}")
+
+    with open(path, newline="", encoding="utf-8-sig") as f:
+        reader = csv.reader(f)
+        for row in reader:
+            line = reader.line_num
+            if not any(c.strip() for c in row):
+                continue  # blank line
+            if len(row) != 2:
+                raise fail(f"expected 2 columns (distance, height), got {len(row)}")
+            values = [_to_float(c) for c in row]
+            if values == [None, None] and not seen_row:
+                seen_row = True  # header row
+                continue
+            seen_row = True
+            for col, cell, v in zip(("distance", "height"), row, values):
+                if v is None:
+                    raise fail(f"{col} {cell.strip()!r} is not a number")
+                if not math.isfinite(v):
+                    raise fail(f"{col} {cell.strip()!r} is not finite")
+            xd, yd = values
+            if xs and xd <= xs[-1]:
+                raise fail(f"distance {xd!r} is not greater than the previous {xs[-1]!r}")
+            xs.append(xd)
+            ys.append(yd)
+    if len(xs) < 2:
+        raise fail(f"file ends after {len(xs)} data row(s); at least 2 are needed")
+    return xs, ys
+
+
+def _to_float(cell: str) -> float | None:
+    try:
+        return float(cell)
+    except ValueError:
+        return None
+
+
+def _check_profile(**arrays: ArrayLike) -> list[NDArray[np.float64]]:
+    """Validate equal-length 1-D finite arrays, the first strictly increasing."""
+    names = ", ".join(arrays)
+    arrs = [np.asarray(a, dtype=np.float64) for a in arrays.values()]
+    if any(a.ndim != 1 or a.shape != arrs[0].shape for a in arrs):
+        raise ValueError(f"{names} must be 1-D of equal length, got {[a.shape for a in arrs]}")
+    if arrs[0].size < 2:
+        raise ValueError(f"a road profile needs at least 2 points, got {arrs[0].size}")
+    if not all(np.isfinite(a).all() for a in arrs):
+        raise ValueError(f"{names} must be finite (no NaN or inf)")
+    bad = np.flatnonzero(np.diff(arrs[0]) <= 0.0)
+    if bad.size:
+        i, first = int(bad[0]) + 1, next(iter(arrays))
+        raise ValueError(f"{first} must be strictly increasing: {first}[{i}] <= {first}[{i - 1}]")
+    return arrs
+
+
+def _check_classes(classes: Any) -> list[str]:
+    valid = ", ".join(ISO8608_LIMITS)
+    items = list(classes) if isinstance(classes, (str, Sequence)) else []
+    if not items:
+        raise ValueError(f"classes must be a non-empty string or sequence of letters {valid}")
+    for c in items:
+        if not isinstance(c, str) or c.upper() not in ISO8608_LIMITS:
+            raise ValueError(f"unknown ISO 8608 road class {c!r}; valid classes are {valid}")
+    return [c.upper() for c in items]
+
+
+def _check_lengths(segment_length: Any, count: int) -> list[float]:
+    if isinstance(segment_length, (str, bytes)) or np.ndim(segment_length) == 0:
+        lengths = [segment_length] * count
+    else:
+        lengths = list(np.ravel(np.asarray(segment_length, dtype=object)))
+        if len(lengths) != count:
+            raise ValueError(f"segment_length has {len(lengths)} entries but {count} classes given")
+    return [_positive_finite("segment_length [m]", v) for v in lengths]
+
+
+def _make_rng(seed: Any) -> tuple[np.random.Generator, int | None]:
+    if isinstance(seed, np.random.Generator):
+        return seed, None
+    if seed is None:
+        return np.random.default_rng(), None
+    if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and seed >= 0:
+        return np.random.default_rng(int(seed)), int(seed)
+    raise ValueError(f"seed must be an int >= 0, a numpy.random.Generator or None, got {seed!r}")
