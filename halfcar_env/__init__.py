@@ -6,6 +6,8 @@ gymnasium; the Gymnasium adapters sit on top of it and are registered on import.
 
 from __future__ import annotations
 
+from . import metrics
+from .metrics import EpisodeMetrics
 from .model import (
     actuator_matrix,
     damping_matrix,
@@ -35,6 +37,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "DEFAULT_BAND",
+    "EpisodeMetrics",
     "DEFAULT_DESIGN",
     "DESIGN_LOWER",
     "DESIGN_NAMES",
@@ -56,6 +59,7 @@ __all__ = [
     "evaluate_designs",
     "frequency_response",
     "mass_matrix",
+    "metrics",
     "natural_frequencies",
     "road_forcing",
     "simulate",

@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import newmark
+from .metrics import EpisodeMetrics, episode_metrics
 from .model import damping_matrix, mass_matrix, natural_frequencies, stiffness_matrix
 from .params import VehicleParams, as_design_array
 from .road import Road, RoadInputs
@@ -207,6 +208,14 @@ class SimulationResult:
     def tire_deflection_rear(self) -> NDArray[np.float64]:
         """z_tr - z_Rr [m] (eq. 24's signal)."""
         return self.z[4] - self.road_inputs.z_rear
+
+    def metrics(self, travel_limit: float | None = None) -> EpisodeMetrics:
+        """Working space, tire loads, lift-off and ISO 2631 Wk-weighted RMS (metrics.py)."""
+        ri = self.road_inputs
+        return episode_metrics(
+            ri.t, self.z, self.zd, self.zdd, ri.z_front, ri.zd_front, ri.z_rear, ri.zd_rear,
+            self.params, travel_limit=travel_limit,
+        )
 
     @cached_property
     def objectives(self) -> NDArray[np.float64]:

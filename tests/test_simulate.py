@@ -116,3 +116,14 @@ def test_bad_road_argument() -> None:
 def test_simulate_takes_one_design(paper_road: hc.Road) -> None:
     with pytest.raises(ValueError, match="one design"):
         hc.simulate(random_designs(2, 0), paper_road)
+
+
+def test_result_metrics_summary(paper_road: hc.Road) -> None:
+    res = hc.simulate(hc.DEFAULT_DESIGN, paper_road)
+    m = res.metrics(travel_limit=0.01)
+    assert m.seat_acc_rms == pytest.approx(res.objectives[0], rel=1e-12)
+    assert m.tire_defl_front_rms == pytest.approx(res.objectives[1], rel=1e-12)
+    assert 0.0 < m.seat_acc_wk_rms < 2.0 * m.seat_acc_rms
+    ws_front = res.z[1] - hc.VehicleParams().a * res.z[2] - res.z[3]
+    assert m.working_space_front_max == pytest.approx(np.abs(ws_front).max(), rel=1e-12)
+    assert m.travel_limit_hits > 0 and m.tire_liftoff_count == 0
