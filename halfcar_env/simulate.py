@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import newmark
-from .metrics import EpisodeMetrics, episode_metrics
+from .metrics import EpisodeMetrics, episode_metrics, paper_objectives
 from .model import damping_matrix, mass_matrix, natural_frequencies, stiffness_matrix
 from .params import VehicleParams, as_design_array
 from .road import Road, RoadInputs
@@ -220,10 +220,8 @@ class SimulationResult:
     @cached_property
     def objectives(self) -> NDArray[np.float64]:
         """[f1, f2, f3] of eqs. (22)-(24)."""
-        rms = lambda s: float(np.sqrt(np.mean(s * s)))  # noqa: E731
-        return np.array(
-            [rms(self.seat_acceleration), rms(self.tire_deflection_front), rms(self.tire_deflection_rear)]
-        )
+        ri = self.road_inputs
+        return paper_objectives(self.seat_acceleration, self.z[3], ri.z_front, self.z[4], ri.z_rear)
 
 
 def simulate(
@@ -245,8 +243,7 @@ def simulate(
     states = hist[:, :, 0].T  # (15, n_t)
     if not np.all(np.isfinite(states)):
         raise FloatingPointError("the Newmark integration produced a non-finite response")
-    for arr in (states,):
-        arr.flags.writeable = False
+    states.flags.writeable = False
     return SimulationResult(
         design=X[0],
         params=params or VehicleParams(),
