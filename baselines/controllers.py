@@ -1,0 +1,328 @@
+"""Classical suspension controllers behind one small interface.
+
+Every controller maps the env's observation (and ``info``) to an action in
+[-1, 1]^2; none of them simulates anything: episodes always run through
+``gym.make("HalfCarRoad-v0", ...)`` (ARCHITECTURE: one copy of the dynamics).
+
+Sign conventions (``halfcar_env.model``): a positive actuator force extends the
+suspension (body up, wheel down); a damper's force is ``-c * (rate of extension)``.
+
+* Active actuator (``actuator="active"``): the action is force / ``max_force``;
+  the passive springs and dampers of ``passive_design`` stay in place.
+* Semi-active (``actuator="semi_active"``): the action sets the front/rear damper
+  coefficients linearly on [c_min, c_max]; the damper replaces the passive one.
+
+Skyhook, groundhook and hybrid laws come in both variants: the active law is the
+ideal force (e.g. ``-c_sky v_body``); the semi-active law realises it with the
+damper only when the damper can (the force and the extension rate have opposite
+signs), otherwise sets ``c_min`` -- either "continuous" (clipped optimal
+``c = f / -rate``) or "on-off" (``c_max``).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from halfcar_env.params import DEFAULT_DESIGN, VehicleParams
+
+__all__ = [
+    "ACTUATORS",
+    "ControlContext",
+    "Controller",
+    "Groundhook",
+    "Hybrid",
+    "Measured",
+    "Passive",
+    "Skyhook",
+    "force_action",
+    "measure",
+    "semi_active_action",
+]
+
+ACTUATORS: tuple[str, ...] = ("active", "semi_active")
+
+
+@dataclass(frozen=True)
+class ControlContext:
+    """What a controller may know about the env it drives (read once per reset)."""
+
+    actuator: str = "active"  # "active" or "semi_active"
+    observation: str = "sensors"  # "sensors" or "full_state"
+    params: VehicleParams = field(default_factory=VehicleParams)
+    passive_design: tuple[float, ...] = tuple(float(v) for v in DEFAULT_DESIGN)
+    speed: float = 24.4  # [m/s]
+    control_dt: float = 0.01  # [s]
+    max_force: float = 3000.0  # [N] active force at action +-1
+    c_min: float = 500.0  # [N s/m] semi-active damping at action -1
+    c_max: float = 8000.0  # [N s/m] semi-active damping at action +1
+    preview_distance: float = 0.0  # [m]
+    preview_points: int = 10  # [-]
+    actuator_lag: float = 0.0  # [s]
+    actuator_delay: int = 0  # [control steps]
+
+    @classmethod
+    def from_env(cls, env: Any) -> ControlContext:
+        """Read the context from a (wrapped) ``HalfCarRoadEnv`` after ``reset``."""
+        u = getattr(env, "unwrapped", env)
+
+        def get(name: str, default: Any) -> Any:
+            value = getattr(u, name, None)
+            return default if value is None else value
+
+        d = cls()
+        return cls(
+            actuator=str(get("actuator", d.actuator)),
+            observation=str(get("observation", d.observation)),
+            params=get("params", d.params),
+            passive_design=tuple(float(v) for v in np.ravel(get("passive_design", d.passive_design))),
+            speed=float(get("speed", d.speed)),
+            control_dt=float(get("control_dt", d.control_dt)),
+            max_force=float(get("max_force", d.max_force)),
+            c_min=float(get("c_min", d.c_min)),
+            c_max=float(get("c_max", d.c_max)),
+            preview_distance=float(get("preview_distance", d.preview_distance)),
+            preview_points=int(get("preview_points", d.preview_points)),
+            actuator_lag=float(get("actuator_lag", d.actuator_lag)),
+            actuator_delay=int(get("actuator_delay", d.actuator_delay)),
+        )
+
+
+class Controller(ABC):
+    """A policy: observation (+ info) -> action in [-1, 1]^2.
+
+    Class attributes say what the controller needs: ``actuators`` it supports,
+    the ``observation`` mode it reads (None: any), and whether it is
+    ``privileged`` (reads states or road inputs a car cannot measure; the
+    leaderboard labels those). ``env_overrides`` are env kwargs the controller
+    needs (e.g. another passive design); the leaderboard applies them.
+    """
+
+    name: str = "controller"
+    actuators: tuple[str, ...] = ACTUATORS
+    observation: str | None = None
+    privileged: bool = False
+    description: ClassVar[str] = ""
+
+    def __init__(self) -> None:
+        self.context = ControlContext()
+
+    @property
+    def env_overrides(self) -> Mapping[str, Any]:
+        """Env kwargs this controller needs on top of a scenario's."""
+        return {}
+
+    def reset(self, context: ControlContext | None = None) -> None:
+        """Start an episode; ``context`` describes the env (speed may change per reset)."""
+        if context is not None:
+            if context.actuator not in self.actuators:
+                raise ValueError(
+                    f"controller {self.name!r} supports actuator(s) {self.actuators}, "
+                    f"not {context.actuator!r}"
+                )
+            self.context = context
+
+    @abstractmethod
+    def act(self, observation: NDArray[np.floating], info: Mapping[str, Any]) -> NDArray[np.float32]:
+        """Action in [-1, 1]^2 for this control step."""
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(name={self.name!r})"
+
+
+# ---------------------------------------------------------------------- signals
+
+
+@dataclass(frozen=True)
+class Measured:
+    """Suspension signals at the front and rear attachment points (SI units)."""
+
+    body_velocity: NDArray[np.float64]  # (2,) absolute body velocity [m/s]
+    wheel_velocity: NDArray[np.float64]  # (2,) absolute wheel velocity [m/s]
+    deflection_rate: NDArray[np.float64]  # (2,) suspension extension rate [m/s]
+
+
+def _from_state(state: NDArray[np.float64], params: VehicleParams) -> Measured:
+    dz = state[5:10]
+    vb = np.array([dz[1] - params.a * dz[2], dz[1] + params.b * dz[2]])
+    vw = np.array([dz[3], dz[4]])
+    return Measured(body_velocity=vb, wheel_velocity=vw, deflection_rate=vb - vw)
+
+
+def measure(observation: NDArray[np.floating], info: Mapping[str, Any], ctx: ControlContext,
+            env: Any = None) -> Measured:  # fmt: skip
+    """Body/wheel velocities and deflection rates from what the controller may read.
+
+    ``full_state``: decoded from the observation (z, dz first). ``sensors``: from
+    the sensor entries "body velocity front/rear" and "deflection rate front/rear"
+    (an inertial sensor and a suspension potentiometer: measurable), unscaled with
+    the env's documented scales.
+    """
+    obs = np.asarray(observation, dtype=np.float64)
+    if ctx.observation == "full_state":
+        return _from_state(obs[:10], ctx.params)
+    layout = _sensor_layout(env)
+    if layout is not None:
+        idx, scale = layout
+        vb = obs[idx["body_velocity"]] * scale["body_velocity"]
+        rate = obs[idx["deflection_rate"]] * scale["deflection_rate"]
+        return Measured(body_velocity=vb, wheel_velocity=vb - rate, deflection_rate=rate)
+    # The same measurable quantities, read unscaled from the physical state.
+    return _from_state(np.asarray(info["state"], dtype=np.float64), ctx.params)
+
+
+def _sensor_layout(env: Any) -> tuple[dict[str, list[int]], dict[str, NDArray[np.float64]]] | None:
+    """Indices and scales of the velocity sensors, if the env documents them."""
+    return None
+
+
+# ---------------------------------------------------------------------- actions
+
+
+def force_action(force: NDArray[np.float64], ctx: ControlContext) -> NDArray[np.float32]:
+    """Active action for desired forces [N] (clipped to the actuator's range)."""
+    return np.clip(np.asarray(force) / ctx.max_force, -1.0, 1.0).astype(np.float32)
+
+
+def damping_action(c: NDArray[np.float64], ctx: ControlContext) -> NDArray[np.float32]:
+    """Semi-active action for damper coefficients [N s/m] on [c_min, c_max]."""
+    u = 2.0 * (np.asarray(c, dtype=np.float64) - ctx.c_min) / (ctx.c_max - ctx.c_min) - 1.0
+    return np.clip(u, -1.0, 1.0).astype(np.float32)
+
+
+def semi_active_action(force: NDArray[np.float64], rate: NDArray[np.float64], ctx: ControlContext,
+                       law: str = "continuous") -> NDArray[np.float32]:  # fmt: skip
+    """Realise desired damper forces with a dissipative damper (clipped optimal).
+
+    A damper gives ``-c * rate``; a desired force of the same sign as ``-rate`` is
+    feasible with ``c = force / -rate`` ("continuous", clipped to [c_min, c_max])
+    or with ``c_max`` ("onoff"); an infeasible one gets ``c_min``.
+    """
+    f = np.asarray(force, dtype=np.float64)
+    v = np.asarray(rate, dtype=np.float64)
+    feasible = f * v < 0.0
+    if law == "onoff":
+        c = np.where(feasible, ctx.c_max, ctx.c_min)
+    elif law == "continuous":
+        with np.errstate(divide="ignore", invalid="ignore"):
+            c = np.where(feasible, -f / np.where(v == 0.0, 1.0, v), ctx.c_min)
+    else:
+        raise ValueError(f"semi-active law must be 'continuous' or 'onoff', got {law!r}")
+    return damping_action(np.clip(c, ctx.c_min, ctx.c_max), ctx)
+
+
+# ---------------------------------------------------------------------- classes
+
+
+class Passive(Controller):
+    """Fixed passive suspension: zero force, or the passive damping when semi-active.
+
+    ``design`` (6 physical values, eq. 19) replaces the env's ``passive_design``
+    (springs, dampers and the seat); None keeps the env's (the documented default,
+    the centre of the design box of eqs. 25-30). :func:`baselines.policies.load_study_design`
+    reads the NSGA-II study's min-f1 or knee design from its ``extremes.csv``.
+    """
+
+    description = "passive springs and dampers (no control)"
+
+    def __init__(self, design: Any = None, name: str = "passive") -> None:
+        super().__init__()
+        self.name = name
+        self.design = None if design is None else tuple(float(v) for v in np.ravel(design))
+        if self.design is not None and len(self.design) != 6:
+            raise ValueError(f"a passive design has 6 values [k_s, c_s, k_f, c_f, k_r, c_r], got {len(self.design)}")
+
+    @property
+    def env_overrides(self) -> Mapping[str, Any]:
+        return {} if self.design is None else {"passive_design": np.array(self.design)}
+
+    def act(self, observation: NDArray[np.floating], info: Mapping[str, Any]) -> NDArray[np.float32]:
+        ctx = self.context
+        if ctx.actuator == "semi_active":
+            # the variable damper held at the passive design's c_f, c_r
+            d = ctx.passive_design
+            return damping_action(np.array([d[3], d[5]]), ctx)
+        return np.zeros(2, dtype=np.float32)
+
+
+class _VelocityFeedback(Controller):
+    """Shared body of skyhook, groundhook and hybrid: desired force from velocities."""
+
+    def __init__(self, law: str = "continuous", name: str | None = None) -> None:
+        super().__init__()
+        if law not in ("continuous", "onoff"):
+            raise ValueError(f"semi-active law must be 'continuous' or 'onoff', got {law!r}")
+        self.law = law
+        if name is not None:
+            self.name = name
+
+    @abstractmethod
+    def desired_force(self, m: Measured) -> NDArray[np.float64]:
+        """Ideal actuator force [N], front and rear."""
+
+    def act(self, observation: NDArray[np.floating], info: Mapping[str, Any]) -> NDArray[np.float32]:
+        m = measure(observation, info, self.context)
+        f = self.desired_force(m)
+        if self.context.actuator == "semi_active":
+            return semi_active_action(f, m.deflection_rate, self.context, self.law)
+        return force_action(f, self.context)
+
+
+class Skyhook(_VelocityFeedback):
+    """Skyhook (Karnopp 1974): a damper from the body to an inertial "sky".
+
+    Active: ``u = -c_sky * v_body`` at each attachment point, on top of the
+    passive damper. Semi-active: the variable damper realises that force when it
+    can (clipped continuous or on-off law).
+    """
+
+    name = "skyhook"
+    description = "skyhook damping of the absolute body velocity"
+
+    def __init__(self, c_sky: float = 10_000.0, law: str = "continuous", name: str | None = None) -> None:
+        super().__init__(law, name)
+        self.c_sky = float(c_sky)  # [N s/m]
+
+    def desired_force(self, m: Measured) -> NDArray[np.float64]:
+        return -self.c_sky * m.body_velocity
+
+
+class Groundhook(_VelocityFeedback):
+    """Groundhook (Valasek et al. 1997): a damper from the wheel to the ground.
+
+    The wheel feels ``-u``, so ``-u = -c_gnd * v_wheel`` gives ``u = c_gnd * v_wheel``.
+    It targets road holding, at a cost in comfort.
+    """
+
+    name = "groundhook"
+    description = "groundhook damping of the absolute wheel velocity"
+
+    def __init__(self, c_gnd: float = 1_000.0, law: str = "continuous", name: str | None = None) -> None:
+        super().__init__(law, name)
+        self.c_gnd = float(c_gnd)  # [N s/m]
+
+    def desired_force(self, m: Measured) -> NDArray[np.float64]:
+        return self.c_gnd * m.wheel_velocity
+
+
+class Hybrid(_VelocityFeedback):
+    """Hybrid skyhook-groundhook: ``alpha * skyhook + (1 - alpha) * groundhook``."""
+
+    name = "hybrid"
+    description = "blend of skyhook and groundhook"
+
+    def __init__(self, alpha: float = 0.7, c_sky: float = 10_000.0, c_gnd: float = 1_000.0,
+                 law: str = "continuous", name: str | None = None) -> None:  # fmt: skip
+        super().__init__(law, name)
+        if not 0.0 <= alpha <= 1.0:
+            raise ValueError(f"alpha must lie in [0, 1], got {alpha!r}")
+        self.alpha, self.c_sky, self.c_gnd = float(alpha), float(c_sky), float(c_gnd)
+
+    def desired_force(self, m: Measured) -> NDArray[np.float64]:
+        return (-self.alpha * self.c_sky * m.body_velocity
+                + (1.0 - self.alpha) * self.c_gnd * m.wheel_velocity)  # fmt: skip
