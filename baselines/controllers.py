@@ -21,6 +21,7 @@ signs), otherwise sets ``c_min`` -- either "continuous" (clipped optimal
 
 from __future__ import annotations
 
+import functools
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -154,8 +155,7 @@ def _from_state(state: NDArray[np.float64], params: VehicleParams) -> Measured:
     return Measured(body_velocity=vb, wheel_velocity=vw, deflection_rate=vb - vw)
 
 
-def measure(observation: NDArray[np.floating], info: Mapping[str, Any], ctx: ControlContext,
-            env: Any = None) -> Measured:  # fmt: skip
+def measure(observation: NDArray[np.floating], info: Mapping[str, Any], ctx: ControlContext) -> Measured:
     """Body/wheel velocities and deflection rates from what the controller may read.
 
     ``full_state``: decoded from the observation (z, dz first). ``sensors``: from
@@ -166,19 +166,22 @@ def measure(observation: NDArray[np.floating], info: Mapping[str, Any], ctx: Con
     obs = np.asarray(observation, dtype=np.float64)
     if ctx.observation == "full_state":
         return _from_state(obs[:10], ctx.params)
-    layout = _sensor_layout(env)
-    if layout is not None:
-        idx, scale = layout
-        vb = obs[idx["body_velocity"]] * scale["body_velocity"]
-        rate = obs[idx["deflection_rate"]] * scale["deflection_rate"]
-        return Measured(body_velocity=vb, wheel_velocity=vb - rate, deflection_rate=rate)
-    # The same measurable quantities, read unscaled from the physical state.
-    return _from_state(np.asarray(info["state"], dtype=np.float64), ctx.params)
+    idx, scale = _sensor_layout()
+    vb = obs[idx["body_velocity"]] * scale["body_velocity"]
+    rate = obs[idx["deflection_rate"]] * scale["deflection_rate"]
+    return Measured(body_velocity=vb, wheel_velocity=vb - rate, deflection_rate=rate)
 
 
-def _sensor_layout(env: Any) -> tuple[dict[str, list[int]], dict[str, NDArray[np.float64]]] | None:
-    """Indices and scales of the velocity sensors, if the env documents them."""
-    return None
+@functools.lru_cache(maxsize=1)
+def _sensor_layout() -> tuple[dict[str, list[int]], dict[str, NDArray[np.float64]]]:
+    """Indices and scales (physical = obs * scale) of the velocity sensors."""
+    from halfcar_env.control import SENSOR_NAMES, SENSOR_SCALES
+
+    idx, scale = {}, {}
+    for key in ("body_velocity", "deflection_rate"):
+        idx[key] = [SENSOR_NAMES.index(f"{key}_front"), SENSOR_NAMES.index(f"{key}_rear")]
+        scale[key] = np.array([SENSOR_SCALES[i] for i in idx[key]])
+    return idx, scale
 
 
 # ---------------------------------------------------------------------- actions

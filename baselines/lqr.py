@@ -356,7 +356,8 @@ class PreviewLQR(LQR):
 
     def _profile(self, x_now: float, obs: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
         xs = np.array(self._x_hist[-400:] + list(x_now + self._preview_x))
-        ys = np.array(self._y_hist[-400:] + list(obs[14:14 + self._preview_x.size]))
+        # the env gives preview heights relative to the current front-wheel height
+        ys = np.array(self._y_hist[-400:] + list(obs[10] + obs[14:14 + self._preview_x.size]))
         return xs, ys
 
     def feedforward(self, obs: NDArray[np.float64], info: Mapping[str, Any]) -> NDArray[np.float64]:

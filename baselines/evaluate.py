@@ -1,0 +1,222 @@
+"""Run policies on suite episodes through ``HalfCarRoad-v0`` and measure them.
+
+Every episode is a Gymnasium rollout: ``env.reset(seed, options={"road": road})``
+then ``controller.act`` / ``env.step`` until the road ends. The controller never
+simulates; the metrics come from the env's ``info``:
+
+* RMS seat acceleration and RMS front/rear tire deflection (f1-f3, eqs. 22-24)
+  from the env's per-interval means of the squared signals over all Newmark
+  substeps (exact at the simulation rate ``dt``);
+* the ISO 2631-1 Wk-weighted seat acceleration from the seat acceleration at
+  the end of each control interval, weighted in the frequency domain with
+  ``metrics.wk_frequency_response`` (exact below the control Nyquist frequency,
+  50 Hz at 10 ms; Wk and the seat response are small above it);
+* suspension travel RMS from the states at the interval ends; travel-limit hits
+  and tire lift-offs (samples, counted by the env at every substep);
+* mean actuator power: the mean of the mechanical power the actuators put into
+  the car, counted only where positive (regeneration not credited) [W].
+
+Road of an episode: ``Road.iso8608(road_classes, segment_length, rng)`` with ``rng``
+seeded from (seed, road classes), so all policies meet the same road and scenarios
+with other classes get independent phases.
+"""
+
+from __future__ import annotations
+
+import time
+import zlib
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from halfcar_env.metrics import wk_frequency_response
+from halfcar_env.road import Road
+
+from .controllers import ControlContext, Controller
+from .report import EpisodeResult
+from .suites import Episode, Scenario
+
+__all__ = ["ENV_ID", "Task", "compatibility", "episode_env_kwargs", "episode_road", "run_episode", "run_task"]
+
+ENV_ID = "HalfCarRoad-v0"
+
+
+def episode_road(scenario: Scenario, seed: int) -> Road:
+    """The road of (scenario, seed): same for every policy, independent across classes."""
+    ss = np.random.SeedSequence([int(seed), zlib.crc32(scenario.road_classes.encode())])
+    return Road.iso8608(scenario.road_classes, scenario.segment_length, seed=np.random.default_rng(ss))
+
+
+def compatibility(ctrl: Controller, scenario: Scenario) -> str | None:
+    """None if ``ctrl`` can drive ``scenario``, else the reason it cannot."""
+    if scenario.actuator not in ctrl.actuators:
+        return f"actuator {scenario.actuator!r} (policy: {', '.join(ctrl.actuators)})"
+    if ctrl.observation is not None and not ctrl.privileged and ctrl.observation != scenario.observation:
+        return f"observation {scenario.observation!r} (policy: {ctrl.observation!r})"
+    required = getattr(ctrl, "required_env", None)
+    if callable(required):
+        kw = scenario.kwargs()
+        for key, value in required().items():
+            if key in ("observation", "actuator"):
+                continue
+            if key in kw and kw[key] != value:
+                return f"{key} = {kw[key]!r} (policy trained with {value!r})"
+            if key not in kw:
+                return f"{key} = env default (policy trained with {value!r})"
+    return None
+
+
+def episode_env_kwargs(ctrl: Controller, scenario: Scenario) -> dict[str, Any]:
+    """Env kwargs for ``ctrl`` on ``scenario``: privileged controllers get their observation."""
+    kw = scenario.kwargs()
+    if ctrl.observation is not None and ctrl.privileged:
+        kw["observation"] = ctrl.observation
+    kw.update(ctrl.env_overrides)
+    return kw
+
+
+_ENVS: dict[str, Any] = {}
+
+
+def _env(kwargs: Mapping[str, Any]) -> Any:
+    """One env per distinct kwargs per process (construction compiles nothing new)."""
+    import gymnasium as gym
+
+    import halfcar_env  # noqa: F401 - registers HalfCarRoad-v0
+
+    key = repr(sorted((k, np.asarray(v).tolist() if isinstance(v, np.ndarray) else v) for k, v in kwargs.items()))
+    env = _ENVS.get(key)
+    if env is None:
+        env = _ENVS[key] = gym.make(ENV_ID, **kwargs)
+    return env
+
+
+def _wk_rms(signal: np.ndarray, fs: float) -> float:
+    """RMS of the Wk-weighted signal, weighting applied to its DFT (f < fs/2)."""
+    x = np.asarray(signal, dtype=np.float64)
+    X = np.fft.rfft(x)
+    f = np.fft.rfftfreq(x.size, d=1.0 / fs)
+    Y = X * wk_frequency_response(f)
+    y = np.fft.irfft(Y, n=x.size)
+    return float(np.sqrt(np.mean(y * y)))
+
+
+def _seat_acc_row(ctx: ControlContext) -> np.ndarray:
+    """Row of A giving the seat acceleration from the 10-state (no input feed-through)."""
+    from halfcar_env import state_space
+
+    return state_space(np.asarray(ctx.passive_design), ctx.params)[0][5]
+
+
+def run_episode(ctrl: Controller, episode: Episode, *, record: bool = False) -> EpisodeResult:
+    """Roll ``ctrl`` out on one episode and measure it (``record``: keep time traces)."""
+    sc = episode.scenario
+    env = _env(episode_env_kwargs(ctrl, sc))
+    road = episode_road(sc, episode.seed)
+    obs, info = env.reset(seed=int(episode.seed), options={"road": road, "speed": sc.speed})
+    ctx = ControlContext.from_env(env)
+    ctrl.reset(ctx)
+    p = ctx.params
+    acc_row = _seat_acc_row(ctx)
+    acc2, tf2, tr2, power, states, forces, times = [], [], [], [], [], [], []
+    done = False
+    while not done:
+        action = ctrl.act(obs, info)
+        obs, _, terminated, truncated, info = env.step(action)
+        done = bool(terminated or truncated)
+        m = info["interval"]
+        acc2.append(m["seat_acc2"])
+        tf2.append(m["tire_front2"])
+        tr2.append(m["tire_rear2"])
+        power.append(m["power"])
+        states.append(np.asarray(info["state"], dtype=np.float64))
+        forces.append(np.asarray(info["actuator_force"], dtype=np.float64))
+        times.append(float(info["t"]))
+    S = np.array(states)
+    F = np.array(forces)
+    seat_acc = S @ acc_row
+    travel_f = S[:, 1] - p.a * S[:, 2] - S[:, 3]
+    travel_r = S[:, 1] + p.b * S[:, 2] - S[:, 4]
+    metrics = {
+        "seat_acc_rms": float(np.sqrt(np.mean(acc2))),
+        "seat_acc_wk_rms": _wk_rms(seat_acc, 1.0 / ctx.control_dt),
+        "tire_defl_front_rms": float(np.sqrt(np.mean(tf2))),
+        "tire_defl_rear_rms": float(np.sqrt(np.mean(tr2))),
+        "travel_front_rms": float(np.sqrt(np.mean(travel_f**2))),
+        "travel_rear_rms": float(np.sqrt(np.mean(travel_r**2))),
+        "travel_limit_hits": float(info["travel_limit_hits"]),
+        "tire_liftoffs": float(info["tire_liftoffs"]),
+        "actuator_power_mean": float(np.mean(np.maximum(power, 0.0))),
+    }
+    for k, v in metrics.items():
+        if not np.isfinite(v):
+            raise FloatingPointError(f"{ctrl.name} on {episode.key}: metric {k} is not finite")
+    trace = None
+    if record:
+        trace = {"t": np.array(times), "dt": ctx.control_dt, "seat_acc": seat_acc,
+                 "travel_front": travel_f, "force_front": F[:, 0]}  # fmt: skip
+    return EpisodeResult(policy=ctrl.name, scenario=sc.name, seed=episode.seed, split=episode.split,
+                         metrics=metrics, n_steps=len(times), trace=trace)  # fmt: skip
+
+
+def skipped(ctrl: Controller, episode: Episode) -> EpisodeResult:
+    """Placeholder result for an episode the policy cannot drive (no metrics)."""
+    return EpisodeResult(policy=ctrl.name, scenario=episode.scenario.name, seed=episode.seed,
+                         split=episode.split, metrics={}, n_steps=0)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Task:
+    """A picklable unit of work: one policy spec on a few episodes."""
+
+    policy: str  # spec, rebuilt with baselines.policies.make_policy on a worker
+    episodes: tuple[Episode, ...]
+    trace_key: tuple[str, int] | None = None
+
+
+_CONTROLLERS: dict[str, Controller] = {}
+
+
+def run_task(task: Task, controller: Controller | None = None) -> tuple[list[EpisodeResult], float]:
+    """Run a task's episodes in order; returns the results and the wall time [s]."""
+    from .policies import make_policy
+
+    ctrl = controller or _CONTROLLERS.get(task.policy)
+    if ctrl is None:
+        ctrl = _CONTROLLERS[task.policy] = make_policy(task.policy)
+    t0 = time.perf_counter()
+    out = []
+    for ep in task.episodes:
+        if compatibility(ctrl, ep.scenario) is not None:
+            out.append(skipped(ctrl, ep))
+        else:
+            out.append(run_episode(ctrl, ep, record=(ep.scenario.name, ep.seed) == task.trace_key))
+    return out, time.perf_counter() - t0
+
+
+def make_tasks(policies: Sequence[str], episodes: Sequence[Episode], trace_key: tuple[str, int] | None,
+               chunk: int) -> list[Task]:  # fmt: skip
+    """Tasks of at most ``chunk`` episodes per policy (Dask overhead ~ms per task)."""
+    tasks = []
+    for pol in policies:
+        for i in range(0, len(episodes), chunk):
+            tasks.append(Task(pol, tuple(episodes[i:i + chunk]), trace_key))
+    return tasks
+
+
+def run_tasks(tasks: Sequence[Task], controllers: Mapping[str, Controller], client: Any = None,
+              on_result: Callable[[int, Any], None] | None = None) -> list[EpisodeResult]:  # fmt: skip
+    """All tasks' results, in task order; on Dask when ``client`` is given."""
+    from halfcar_env.distributed import map_tasks
+
+    if client is None:
+        parts = []
+        for i, t in enumerate(tasks):
+            parts.append(run_task(t, controllers[t.policy]))
+            if on_result is not None:
+                on_result(i, parts[-1])
+    else:
+        parts = map_tasks(run_task, list(tasks), client=client, on_result=on_result)
+    return [r for res, _ in parts for r in res]

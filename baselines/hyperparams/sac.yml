@@ -1,0 +1,16 @@
+# SAC on HalfCarRoad-v0 (rl-zoo3 format).
+HalfCarRoad-v0:
+  n_envs: 1
+  n_timesteps: !!float 1e5
+  policy: 'MlpPolicy'
+  normalize: "{'norm_obs': True, 'norm_reward': False}"
+  learning_rate: !!float 3e-4
+  buffer_size: 100000
+  batch_size: 256
+  learning_starts: 1000
+  gamma: 0.99
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: 'auto'
+  policy_kwargs: "dict(log_std_init=-2, net_arch=[128, 128])"

@@ -1,0 +1,183 @@
+"""The benchmark leaderboard: ``python -m baselines.leaderboard``.
+
+    python -m baselines.leaderboard --suite quick \
+        --policies passive,skyhook,groundhook,hybrid,lqr,ppo:runs/ppo0 --out results/quick
+
+Every policy drives every episode of the suite it can (same road and seed for all);
+the reference passive car always runs. Outputs in ``--out`` (see
+:mod:`baselines.report`): ``leaderboard.md``, ``leaderboard.csv``,
+``leaderboard.json``, ``scores.png``, ``psd.png``, ``traces.png``.
+
+Failure policy: the suite, every policy (model files are loaded) and the output
+directory are validated before any episode runs; all files are rendered in memory
+and written only at the end, each atomically, so an error leaves no partial
+leaderboard behind. Exit status: 0 success, 2 bad input, 1 failure while running.
+
+``--workers N`` runs the episodes on a Dask ``LocalCluster`` of N processes,
+``--scheduler ADDRESS`` on an existing cluster (``halfcar_env.distributed``);
+in-process is the default. The results do not depend on the choice.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import os
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import halfcar_env
+from halfcar_env.io import atomic_write_bytes
+
+from . import evaluate
+from .controllers import Controller, Passive
+from .policies import PolicyError, make_policies
+from .report import render
+from .suites import Suite, SuiteError, load_suite
+
+__all__ = ["LeaderboardError", "OUTPUT_FILES", "main", "run_leaderboard"]
+
+OUTPUT_FILES = ("leaderboard.md", "leaderboard.csv", "leaderboard.json", "scores.png", "psd.png", "traces.png")
+REFERENCE = "passive"
+
+
+class LeaderboardError(ValueError):
+    """Bad input to the leaderboard (the message says what and how to fix it)."""
+
+
+def _check_out(out: Path) -> None:
+    """``out`` is a writable directory or can be created (nothing is created now)."""
+    if out.exists():
+        if not out.is_dir():
+            raise LeaderboardError(f"--out {out} exists and is not a directory")
+        if not os.access(out, os.W_OK | os.X_OK):
+            raise LeaderboardError(f"--out {out} is not writable")
+        return
+    parent = out.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise LeaderboardError(f"--out {out} cannot be created ({parent} is not a writable directory)")
+
+
+def _write_all(out: Path, files: dict[str, bytes]) -> None:
+    """Write every file atomically; if one fails, remove those this call wrote."""
+    out.mkdir(parents=True, exist_ok=True)
+    done: list[Path] = []
+    try:
+        for name in OUTPUT_FILES:
+            if name in files:
+                atomic_write_bytes(out / name, files[name])
+                done.append(out / name)
+    except BaseException:
+        for p in done:
+            with contextlib.suppress(OSError):
+                p.unlink()
+        raise
+
+
+def run_leaderboard(suite: Suite, controllers: Sequence[Controller], *, client: Any = None,
+                    splits: Sequence[str] | None = None, plots: bool = True, chunk: int = 4,
+                    progress: bool = False, specs: Sequence[str] | None = None) -> dict[str, bytes]:  # fmt: skip
+    """Run the suite and render the leaderboard files (nothing is written here).
+
+    ``specs`` are the policy spec strings matching ``controllers`` (needed on Dask
+    so the workers can rebuild the controllers).
+    """
+    splits = [s for s in suite.seeds if splits is None or s in splits]
+    ctrl_by_name = {c.name: c for c in controllers}
+    spec_by_name = dict(zip(ctrl_by_name, specs or list(ctrl_by_name)))
+    if REFERENCE not in ctrl_by_name:
+        ctrl_by_name = {REFERENCE: Passive(), **ctrl_by_name}
+        spec_by_name = {REFERENCE: REFERENCE, **spec_by_name}
+    elif getattr(ctrl_by_name[REFERENCE], "design", None) is not None:
+        raise LeaderboardError(f"policy name {REFERENCE!r} is reserved for the reference passive car")
+    episodes = [e for sp in splits for e in suite.episodes(sp)]
+    trace_seed = suite.seeds["public"][0] if "public" in splits else suite.seeds[splits[0]][0]
+    trace_key = (suite.trace_scenario, trace_seed)
+    tasks = evaluate.make_tasks(list(spec_by_name.values()), episodes, trace_key, chunk)
+    by_spec = {spec_by_name[n]: c for n, c in ctrl_by_name.items()}
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(tasks), desc=f"{suite.name}", unit="task", file=sys.stderr)
+    results = evaluate.run_tasks(tasks, by_spec, client=client,
+                                 on_result=(lambda i, r: bar.update(1)) if bar is not None else None)  # fmt: skip
+    if bar is not None:
+        bar.close()
+    # rename spec -> display name (they are the same for every policy but passive)
+    ref = [r for r in results if r.policy == REFERENCE]
+    meta = {
+        "suite": suite.name,
+        "suite_version": suite.version,
+        "suite_sha256": suite.sha256,
+        "package_version": halfcar_env.__version__,
+        "n_scenarios": len(suite.scenarios),
+        "scenarios": [{"name": s.name, **{k: (v.tolist() if hasattr(v, "tolist") else v) for k, v in s.env_kwargs}}
+                      for s in suite.scenarios],  # fmt: skip
+        "seeds": {k: list(v) for k, v in suite.seeds.items() if k in splits},
+        "reference": REFERENCE,
+        "trace_episode": {"scenario": trace_key[0], "seed": trace_key[1]},
+        "policies": [{"policy": c.name, "privileged": c.privileged, "description": c.description}
+                     for c in ctrl_by_name.values()],  # fmt: skip
+    }
+    return render(meta, results, ref, ctrl_by_name, [s.name for s in suite.scenarios], splits,
+                  suite.trace_scenario, plots=plots)  # fmt: skip
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """CLI entry point; returns the exit status."""
+    ap = argparse.ArgumentParser(prog="python -m baselines.leaderboard", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--suite", required=True, help="quick, standard, or a path to a suite .yaml")
+    ap.add_argument("--policies", default="passive,skyhook,groundhook,hybrid,lqr",
+                    help="comma-separated policy specs (see baselines.policies)")
+    ap.add_argument("--out", required=True, help="output directory")
+    g = ap.add_mutually_exclusive_group()
+    g.add_argument("--workers", type=int, default=None, help="run on a Dask LocalCluster of N workers")
+    g.add_argument("--scheduler", default=None, help="run on the Dask cluster at this address")
+    ap.add_argument("--split", choices=("all", "public", "held_out"), default="all")
+    ap.add_argument("--chunk", type=int, default=4, help="episodes per Dask task")
+    ap.add_argument("--no-plots", action="store_true")
+    ap.add_argument("--no-progress", action="store_true")
+    args = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    try:
+        if args.workers is not None and args.workers < 1:
+            raise LeaderboardError(f"--workers must be >= 1, got {args.workers}")
+        if args.chunk < 1:
+            raise LeaderboardError(f"--chunk must be >= 1, got {args.chunk}")
+        suite = load_suite(args.suite)
+        splits = None if args.split == "all" else [args.split]
+        if splits and splits[0] not in suite.seeds:
+            raise LeaderboardError(f"suite {suite.name!r} has no {splits[0]!r} seeds")
+        specs = [s.strip() for s in args.policies.split(",") if s.strip()]
+        controllers = make_policies(specs)
+        out = Path(args.out)
+        _check_out(out)
+    except (SuiteError, PolicyError, LeaderboardError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    try:
+        from halfcar_env.distributed import dask_client
+
+        with dask_client(workers=args.workers, scheduler=args.scheduler) as client:
+            files = run_leaderboard(suite, controllers, client=client, splits=splits, plots=not args.no_plots,
+                                    chunk=args.chunk, progress=not args.no_progress, specs=specs)  # fmt: skip
+        _write_all(out, files)
+    except LeaderboardError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # report, leave no partial output, non-zero exit
+        print(f"error: the leaderboard failed, no files written: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
+    print(files["leaderboard.md"].decode())
+    print(f"wrote {', '.join(n for n in OUTPUT_FILES if n in files)} to {out} in {time.perf_counter() - t0:.1f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

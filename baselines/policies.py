@@ -1,0 +1,225 @@
+"""Policy specs -> controllers: ``"skyhook"``, ``"ppo:runs/ppo0"``, ``"nsga2-knee:out/"``.
+
+Grammar of ``--policies``: comma-separated items ``NAME`` or ``NAME:PATH``.
+
+=====================  ==================================================================
+``passive``            the env's passive design (default: centre of the design box)
+``skyhook``            skyhook; semi-active: clipped continuous law (``-onoff``: on-off)
+``groundhook``         groundhook (``groundhook-onoff``)
+``hybrid``             hybrid skyhook-groundhook, alpha = 0.7 (``hybrid-onoff``)
+``lqr``                LQR on the full state (privileged)
+``lqr-preview``        LQR + road and wheelbase preview (privileged)
+``nsga2-knee:PATH``    passive with the NSGA-II study's knee design (``extremes.csv``
+``nsga2-min-f1:PATH``  or the study's output directory holding it); likewise min-f1
+``ppo:PATH``           an SB3 model trained by ``baselines.train`` (PATH: its output
+``sac:PATH``           directory or its ``model.zip``); likewise sac, td3
+=====================  ==================================================================
+
+Everything is loaded when the spec is parsed, so a missing or corrupt file fails
+before any episode runs. SB3 model files are pickles: load them only from trusted
+places.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import re
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from halfcar_env.params import DESIGN_NAMES, as_design_array
+
+from .controllers import Controller, Groundhook, Hybrid, Passive, Skyhook
+from .lqr import LQR, PreviewLQR
+
+__all__ = ["CLASSICAL", "LEARNED", "LearnedPolicy", "PolicyError", "load_study_design", "make_policies", "make_policy"]
+
+
+class PolicyError(ValueError):
+    """A policy spec names an unknown policy or an unusable file."""
+
+
+CLASSICAL: dict[str, Callable[[], Controller]] = {
+    "passive": Passive,
+    "skyhook": Skyhook,
+    "skyhook-onoff": lambda: Skyhook(law="onoff", name="skyhook-onoff"),
+    "groundhook": Groundhook,
+    "groundhook-onoff": lambda: Groundhook(law="onoff", name="groundhook-onoff"),
+    "hybrid": Hybrid,
+    "hybrid-onoff": lambda: Hybrid(law="onoff", name="hybrid-onoff"),
+    "lqr": LQR,
+    "lqr-preview": PreviewLQR,
+}
+LEARNED = ("ppo", "sac", "td3")
+STUDY = {"nsga2-knee": "knee", "nsga2-min-f1": "min-f1"}
+
+# Env kwargs that fix the observation/action spaces or their meaning: a learned
+# policy is only scored on scenarios that agree with its training env on these.
+_SPACE_KEYS = ("observation", "actuator", "preview_distance", "preview_points", "control_dt",
+               "max_force", "c_min", "c_max")  # fmt: skip
+
+
+# ---------------------------------------------------------------- NSGA-II designs
+
+
+def load_study_design(path: str | Path, which: str = "knee") -> NDArray[np.float64]:
+    """A design (6 physical values) from an NSGA-II study's ``extremes.csv``.
+
+    ``which`` is "knee" or "min-f1"; the row is the one whose label (first text
+    column) names it. Design columns are the names of eq. (19) (``k_s``, ... with
+    or without a unit suffix) or ``x1`` .. ``x6``.
+    """
+    p = Path(path)
+    if p.is_dir():
+        p = p / "extremes.csv"
+    if not p.is_file():
+        raise PolicyError(f"no NSGA-II extremes file at {p} (run the study, or pass its extremes.csv)")
+    want = re.sub(r"[^a-z0-9]", "", which.lower())
+    try:
+        with open(p, newline="", encoding="utf-8-sig") as f:
+            rows = [r for r in csv.reader(f) if any(c.strip() for c in r)]
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise PolicyError(f"cannot read {p}: {exc}") from None
+    if len(rows) < 2:
+        raise PolicyError(f"{p} has no data rows")
+    header = [re.sub(r"\s*[\[(].*$", "", h.strip()).lower() for h in rows[0]]
+    cols = []
+    for k, name in enumerate(DESIGN_NAMES):
+        for alias in (name.lower(), f"x{k + 1}"):
+            if alias in header:
+                cols.append(header.index(alias))
+                break
+        else:
+            raise PolicyError(f"{p}: no column for {name} (or x{k + 1}) in header {rows[0]}")
+    for row in rows[1:]:
+        labels = [re.sub(r"[^a-z0-9]", "", c.lower()) for i, c in enumerate(row) if i not in cols]
+        if any(want == lab or (want == "knee" and "knee" in lab) for lab in labels):
+            try:
+                x = np.array([float(row[c]) for c in cols])
+                return as_design_array(x)[0]
+            except (ValueError, IndexError) as exc:
+                raise PolicyError(f"{p}: bad {which} design row {row}: {exc}") from None
+    raise PolicyError(f"{p}: no row labelled {which!r}")
+
+
+# ---------------------------------------------------------------- learned policies
+
+
+class LearnedPolicy(Controller):
+    """An SB3 model plus its observation-normalisation statistics.
+
+    The observation mode, actuator and other space-defining env kwargs are those
+    of its training run (``config.json``); the model only drives matching
+    scenarios. ``full_state`` observations make it privileged.
+    """
+
+    def __init__(self, algo: str, path: str | Path, name: str | None = None) -> None:
+        super().__init__()
+        self.algo = algo
+        self.name = name or f"{algo}:{path}"
+        self.model, self.obs_rms, self.config, self.path = _load_learned(algo, Path(path))
+        env_kw = self.config.get("env_kwargs", {}) or {}
+        self.train_env_kwargs: dict[str, Any] = dict(env_kw)
+        self.actuators = (str(env_kw.get("actuator", "active")),)
+        self.observation = str(env_kw.get("observation", "sensors"))
+        self.privileged = self.observation == "full_state"
+        self.description = f"{algo.upper()} ({self.config.get('timesteps', '?')} steps, seed {self.config.get('seed', '?')})"
+
+    def required_env(self) -> dict[str, Any]:
+        """Space-defining env kwargs the scenario must share (absent: env default)."""
+        return {k: self.train_env_kwargs[k] for k in _SPACE_KEYS if k in self.train_env_kwargs}
+
+    def normalise(self, observation: NDArray[np.floating]) -> NDArray[np.float32]:
+        """Observation as the network saw it in training (VecNormalize statistics)."""
+        obs = np.asarray(observation, dtype=np.float64)
+        if self.obs_rms is None:
+            return obs.astype(np.float32)
+        mean, var, clip, eps = self.obs_rms
+        return np.clip((obs - mean) / np.sqrt(var + eps), -clip, clip).astype(np.float32)
+
+    def act(self, observation: NDArray[np.floating], info: Mapping[str, Any]) -> NDArray[np.float32]:
+        action, _ = self.model.predict(self.normalise(observation), deterministic=True)
+        return np.clip(np.asarray(action, dtype=np.float32).reshape(2), -1.0, 1.0)
+
+
+def _load_learned(algo: str, path: Path) -> tuple[Any, Any, dict[str, Any], Path]:
+    """(model, (mean, var, clip, eps) or None, config, model path); PolicyError on any problem."""
+    import pickle
+    import zipfile
+
+    import stable_baselines3 as sb3
+
+    model_path = path / "model.zip" if path.is_dir() else path
+    folder = model_path.parent
+    if not model_path.is_file():
+        raise PolicyError(f"{algo}: model file {model_path} does not exist")
+    config: dict[str, Any] = {}
+    cfg_path = folder / "config.json"
+    if cfg_path.is_file():
+        try:
+            config = json.loads(cfg_path.read_text(encoding="utf-8"))
+        except (OSError, json.JSONDecodeError) as exc:
+            raise PolicyError(f"{algo}: corrupt training config {cfg_path}: {exc}") from None
+        if config.get("algo", algo) != algo:
+            raise PolicyError(f"{model_path} was trained with {config['algo']!r}, not {algo!r}")
+    Algo = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
+    try:
+        model = Algo.load(model_path, device="cpu")
+    except (zipfile.BadZipFile, EOFError, KeyError, ValueError, RuntimeError, pickle.UnpicklingError,
+            OSError, TypeError, AttributeError) as exc:  # fmt: skip
+        raise PolicyError(f"{algo}: cannot load model {model_path} (corrupt or not a {algo.upper()} "
+                          f"model): {type(exc).__name__}: {exc}") from None  # fmt: skip
+    obs_rms = None
+    vn_path = folder / "vecnormalize.pkl"
+    if vn_path.is_file():
+        try:
+            with open(vn_path, "rb") as f:
+                vn = pickle.load(f)  # noqa: S301 - trusted files only (module docstring)
+            rms = vn.obs_rms
+            obs_rms = (np.asarray(rms.mean, dtype=np.float64), np.asarray(rms.var, dtype=np.float64),
+                       float(vn.clip_obs), float(vn.epsilon)) if vn.norm_obs else None  # fmt: skip
+        except Exception as exc:  # any unpickling failure means a corrupt file
+            raise PolicyError(f"{algo}: corrupt normalisation statistics {vn_path}: {type(exc).__name__}: {exc}") from None
+    elif config.get("normalize"):
+        raise PolicyError(f"{algo}: {model_path} was trained with VecNormalize but {vn_path} is missing")
+    return model, obs_rms, config, model_path
+
+
+# ---------------------------------------------------------------- specs
+
+
+def make_policy(spec: str) -> Controller:
+    """One controller from one spec item (see the module docstring)."""
+    spec = spec.strip()
+    name, sep, arg = spec.partition(":")
+    name = name.strip().lower()
+    if name in CLASSICAL:
+        if sep:
+            raise PolicyError(f"policy {name!r} takes no argument, got {spec!r}")
+        return CLASSICAL[name]()
+    if name in LEARNED or name in STUDY:
+        if not arg:
+            raise PolicyError(f"policy {name!r} needs a path: {name}:PATH")
+        if name in STUDY:
+            return Passive(load_study_design(arg, STUDY[name]), name=spec)
+        return LearnedPolicy(name, arg, name=spec)
+    known = sorted(CLASSICAL) + [f"{n}:PATH" for n in (*LEARNED, *STUDY)]
+    raise PolicyError(f"unknown policy {name!r}; known policies: {', '.join(known)}")
+
+
+def make_policies(specs: str | list[str]) -> list[Controller]:
+    """Controllers for a comma-separated spec string (or list); names must be unique."""
+    items = [s for s in (specs.split(",") if isinstance(specs, str) else specs) if s.strip()]
+    if not items:
+        raise PolicyError("no policies given")
+    out = [make_policy(s) for s in items]
+    names = [c.name for c in out]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise PolicyError(f"policy listed twice: {', '.join(dup)}")
+    return out

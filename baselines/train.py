@@ -1,0 +1,267 @@
+"""Train a stable-baselines3 agent on ``HalfCarRoad-v0``.
+
+    python -m baselines.train --algo ppo --timesteps 200000 --seed 0 --out runs/ppo0 \
+        --env-kwargs actuator=active observation=sensors
+
+Hyperparameters come from ``baselines/hyperparams/<algo>.yml`` (rl-zoo3 format,
+entry ``HalfCarRoad-v0``; ``--hyperparams FILE`` picks another). Observations are
+normalised by ``VecNormalize``; its statistics are saved next to the model.
+
+Outputs in ``--out`` (written at the end, each file atomically):
+
+* ``model.zip`` -- the SB3 model (a pickle-bearing zip: load only trusted files);
+* ``vecnormalize.pkl`` -- the observation-normalisation statistics (pickle);
+* ``config.json`` -- algo, seed, timesteps, env kwargs, hyperparameters, versions,
+  wall time; :mod:`baselines.policies` reads it to rebuild the matching env;
+* ``tensorboard/`` with ``--tensorboard``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import json
+import os
+import platform
+import sys
+import tempfile
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+__all__ = ["ALGOS", "HYPERPARAM_DIR", "TrainConfig", "load_hyperparams", "main", "parse_env_kwargs", "train"]
+
+ENV_ID = "HalfCarRoad-v0"
+HYPERPARAM_DIR = Path(__file__).resolve().parent / "hyperparams"
+ALGOS = ("ppo", "sac", "td3")
+# rl-zoo3 keys that configure the run rather than the algorithm's constructor.
+_RUN_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "noise_type", "noise_std")
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """One training run (saved as ``config.json``)."""
+
+    algo: str
+    timesteps: int
+    seed: int
+    env_kwargs: Mapping[str, Any] = field(default_factory=dict)
+    hyperparams: Mapping[str, Any] = field(default_factory=dict)  # as read from the YAML
+    hyperparams_file: str = ""
+
+
+# ----------------------------------------------------------------------- parsing
+
+
+def _safe_literal(text: str) -> Any:
+    """Evaluate rl-zoo3's ``"dict(a=1, net_arch=dict(pi=[64]))"`` strings without eval.
+
+    Literals, lists, tuples, dicts and ``dict(...)`` calls are allowed, plus
+    ``nn.<Activation>`` names; anything else is rejected.
+    """
+    import torch.nn as nn
+
+    def ev(node: ast.AST) -> Any:
+        if isinstance(node, ast.Constant):
+            return node.value
+        if isinstance(node, (ast.List, ast.Tuple)):
+            items = [ev(e) for e in node.elts]
+            return items if isinstance(node, ast.List) else tuple(items)
+        if isinstance(node, ast.Dict):
+            return {ev(k): ev(v) for k, v in zip(node.keys, node.values)}  # type: ignore[arg-type]
+        if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
+            return -ev(node.operand)
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "dict" and not node.args:
+            return {kw.arg: ev(kw.value) for kw in node.keywords}
+        if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id == "nn"
+                and isinstance(getattr(nn, node.attr, None), type)):  # fmt: skip
+            return getattr(nn, node.attr)
+        raise ValueError(f"unsupported expression {ast.unparse(node)!r}")
+
+    try:
+        return ev(ast.parse(text, mode="eval").body)
+    except (SyntaxError, ValueError) as exc:
+        raise ValueError(f"cannot parse {text!r}: {exc}") from None
+
+
+def load_hyperparams(algo: str, path: str | Path | None = None) -> tuple[dict[str, Any], str]:
+    """The ``HalfCarRoad-v0`` entry of an rl-zoo3-style YAML file, and the file's path."""
+    p = Path(path) if path is not None else HYPERPARAM_DIR / f"{algo}.yml"
+    try:
+        raw = yaml.safe_load(p.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ValueError(f"cannot read hyperparameter file {p}: {exc.strerror or exc}") from None
+    except yaml.YAMLError as exc:
+        raise ValueError(f"hyperparameter file {p} is not valid YAML: {exc}") from None
+    if not isinstance(raw, Mapping) or not isinstance(raw.get(ENV_ID), Mapping):
+        raise ValueError(f"hyperparameter file {p} has no mapping entry {ENV_ID!r}")
+    return dict(raw[ENV_ID]), str(p)
+
+
+def parse_env_kwargs(items: Sequence[str]) -> dict[str, Any]:
+    """``["actuator=semi_active", "speed=20"]`` -> kwargs; values are parsed as YAML."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"--env-kwargs expects key=value, got {item!r}")
+        try:
+            out[key.strip()] = yaml.safe_load(value)
+        except yaml.YAMLError:
+            out[key.strip()] = value
+    return out
+
+
+def _schedule(value: Any) -> Any:
+    """rl-zoo3's ``"lin_3e-4"`` learning-rate strings -> a linear schedule."""
+    if isinstance(value, str) and value.startswith("lin_"):
+        start = float(value[4:])
+        return lambda progress_remaining: progress_remaining * start
+    return value
+
+
+def _algo_kwargs(algo: str, hp: Mapping[str, Any], n_actions: int) -> dict[str, Any]:
+    import numpy as np
+    from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
+
+    kwargs = {k: v for k, v in hp.items() if k not in _RUN_KEYS}
+    for key in ("policy_kwargs", "replay_buffer_kwargs"):
+        if isinstance(kwargs.get(key), str):
+            kwargs[key] = _safe_literal(kwargs[key])
+    for key in ("learning_rate", "clip_range"):
+        if key in kwargs:
+            kwargs[key] = _schedule(kwargs[key])
+    noise = hp.get("noise_type")
+    if noise is not None:
+        std = float(hp.get("noise_std", 0.1)) * np.ones(n_actions)
+        if noise == "normal":
+            kwargs["action_noise"] = NormalActionNoise(np.zeros(n_actions), std)
+        elif noise == "ornstein-uhlenbeck":
+            kwargs["action_noise"] = OrnsteinUhlenbeckActionNoise(np.zeros(n_actions), std)
+        else:
+            raise ValueError(f"noise_type must be 'normal' or 'ornstein-uhlenbeck', got {noise!r}")
+    return kwargs
+
+
+def _normalize_kwargs(value: Any) -> dict[str, Any] | None:
+    if value in (None, False):
+        return None
+    if value is True:
+        return {"norm_obs": True, "norm_reward": True}
+    if isinstance(value, str):
+        value = _safe_literal(value)
+    if not isinstance(value, Mapping):
+        raise ValueError(f"'normalize' must be a bool or a mapping, got {value!r}")
+    return dict(value)
+
+
+# ----------------------------------------------------------------------- training
+
+
+def _atomic_move(src: Path, dst: Path) -> None:
+    os.replace(src, dst)
+
+
+def train(cfg: TrainConfig, out: str | Path, *, progress_bar: bool = True, tensorboard: bool = False,
+          verbose: int = 0) -> Path:  # fmt: skip
+    """Train, then save model, normalisation statistics and config into ``out``."""
+    import gymnasium as gym
+    import stable_baselines3 as sb3
+    import torch
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    import halfcar_env
+
+    if cfg.algo not in ALGOS:
+        raise ValueError(f"unknown algo {cfg.algo!r}; choose one of {', '.join(ALGOS)}")
+    if cfg.timesteps < 1:
+        raise ValueError(f"--timesteps must be >= 1, got {cfg.timesteps}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    hp = dict(cfg.hyperparams)
+    n_envs = int(hp.get("n_envs", 1))
+    env_kwargs = dict(cfg.env_kwargs)
+    gym.make(ENV_ID, **env_kwargs).close()  # fail fast on a bad env kwarg
+    torch.set_num_threads(1)  # small MLPs: threads cost more than they give on 2 cores
+    venv = make_vec_env(ENV_ID, n_envs=n_envs, seed=cfg.seed, env_kwargs=env_kwargs)
+    norm = _normalize_kwargs(hp.get("normalize"))
+    if norm is not None:
+        venv = VecNormalize(venv, gamma=float(hp.get("gamma", 0.99)), **norm)
+    Algo = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[cfg.algo]
+    kwargs = _algo_kwargs(cfg.algo, hp, venv.action_space.shape[0])
+    tb = str(out / "tensorboard") if tensorboard else None
+    model = Algo(hp.get("policy", "MlpPolicy"), venv, seed=cfg.seed, verbose=verbose,
+                 tensorboard_log=tb, device="cpu", **kwargs)  # fmt: skip
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=cfg.timesteps, progress_bar=progress_bar)
+    wall = time.perf_counter() - t0
+
+    # Save into temporaries in ``out`` first, then rename: a crash never leaves a
+    # half-written model next to a config that claims it is complete.
+    with tempfile.TemporaryDirectory(dir=out, prefix=".train-") as tmp:
+        tmpd = Path(tmp)
+        model.save(tmpd / "model.zip")
+        if isinstance(venv, VecNormalize):
+            venv.save(str(tmpd / "vecnormalize.pkl"))
+        record = {
+            **asdict(cfg),
+            "env_id": ENV_ID,
+            "normalize": norm,
+            "n_envs": n_envs,
+            "wall_time_s": round(wall, 2),
+            "steps_per_s": round(cfg.timesteps / wall, 1),
+            "versions": {
+                "halfcar_env": halfcar_env.__version__,
+                "stable_baselines3": sb3.__version__,
+                "torch": torch.__version__,
+                "gymnasium": gym.__version__,
+                "python": platform.python_version(),
+            },
+        }
+        (tmpd / "config.json").write_text(json.dumps(record, indent=2, default=str) + "\n", encoding="utf-8")
+        for name in ("model.zip", "vecnormalize.pkl", "config.json"):
+            if (tmpd / name).exists():
+                _atomic_move(tmpd / name, out / name)
+    venv.close()
+    return out
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """CLI entry point; returns the exit status."""
+    ap = argparse.ArgumentParser(prog="python -m baselines.train", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--algo", required=True, choices=ALGOS)
+    ap.add_argument("--timesteps", type=int, default=None, help="total env steps (default: n_timesteps of the YAML)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", required=True, help="output directory")
+    ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE",
+                    help="env kwargs for gym.make('HalfCarRoad-v0', ...), values parsed as YAML")
+    ap.add_argument("--hyperparams", default=None, help="rl-zoo3-style YAML (default: baselines/hyperparams/ALGO.yml)")
+    ap.add_argument("--n-envs", type=int, default=None, help="override n_envs of the YAML")
+    ap.add_argument("--tensorboard", action="store_true", help="write TensorBoard logs to OUT/tensorboard")
+    ap.add_argument("--no-progress", action="store_true", help="no progress bar")
+    ap.add_argument("--verbose", type=int, default=0)
+    args = ap.parse_args(argv)
+    try:
+        hp, hp_file = load_hyperparams(args.algo, args.hyperparams)
+        if args.n_envs is not None:
+            hp["n_envs"] = args.n_envs
+        timesteps = args.timesteps if args.timesteps is not None else int(float(hp.get("n_timesteps", 1e5)))
+        cfg = TrainConfig(algo=args.algo, timesteps=timesteps, seed=args.seed,
+                          env_kwargs=parse_env_kwargs(args.env_kwargs), hyperparams=hp,
+                          hyperparams_file=hp_file)  # fmt: skip
+        out = train(cfg, args.out, progress_bar=not args.no_progress, tensorboard=args.tensorboard,
+                    verbose=args.verbose)  # fmt: skip
+    except (ValueError, TypeError, KeyError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"saved {out / 'model.zip'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
