@@ -182,7 +182,7 @@ def chunked_map(
     not data).
     """
     rows = np.asarray(rows)
-    if client is None:
+    if client is None or rows.shape[0] == 0:
         return func(rows, *args)
     k = n_chunks if n_chunks is not None else total_threads(client)
     bounds = chunk_bounds(rows.shape[0], k)

@@ -1,0 +1,18 @@
+"""The paper's NSGA-II study on the half-car environment (Fossati & Miguel, section 5).
+
+``python -m nsga2_study run --quick --out runs/quick`` runs the quick profile;
+``python -m nsga2_study run --out runs/paper`` the paper's 200 x 3000. The pieces:
+
+* :mod:`.problem`    the vectorised pymoo Problem over the env's design mode
+* :mod:`.study`      NSGA-II with the paper's settings, the per-generation recorder
+* :mod:`.checkpoint` atomic pickled checkpoints and resume checks
+* :mod:`.report`, :mod:`.compare`, :mod:`.figures`  outputs beside the paper's Table 3
+* :mod:`.run`        the command line
+"""
+
+from __future__ import annotations
+
+from .problem import EnvSettings, HalfCarDesignProblem, StudySettings
+from .run import main, run_study
+
+__all__ = ["EnvSettings", "HalfCarDesignProblem", "StudySettings", "main", "run_study"]

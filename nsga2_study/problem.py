@@ -1,0 +1,249 @@
+"""The paper's three-objective design problem as a vectorised pymoo ``Problem``.
+
+Design space: the six physical design variables of eq. (19),
+x = [k_s, c_s, k_f, c_f, k_r, c_r], inside the box of eqs. (25)-(30). pymoo's SBX and
+polynomial mutation scale every perturbation by the variable's bound width
+(xu - xl), so optimising in physical units behaves exactly like optimising in
+[0, 1]^6 and keeps ``front.csv`` free of a back-transformation.
+
+Objectives: f1 (RMS seat acceleration, m/s^2), f2 and f3 (RMS front and rear tire
+deflection, m), eqs. (22)-(24), computed for a whole population at once by the
+environment's design mode, ``env.unwrapped.evaluate(X)`` of
+``gym.make("HalfCarRoad-v0", mode="design", ...)``. The env is built once per process
+from the picklable :class:`EnvSettings`, so a Dask worker builds its own copy the
+first time it receives a chunk and reuses it afterwards.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import asdict, dataclass, fields
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+from pymoo.core.problem import Problem
+
+import halfcar_env as hc
+from halfcar_env.distributed import chunked_map
+
+if TYPE_CHECKING:  # pragma: no cover
+    from distributed import Client
+
+__all__ = [
+    "EnvSettings",
+    "HalfCarDesignProblem",
+    "StudySettings",
+    "design_env",
+    "evaluate_chunk",
+]
+
+ENV_ID = "HalfCarRoad-v0"
+
+
+@dataclass(frozen=True)
+class EnvSettings:
+    """What the design-mode environment needs: the road and the run (all picklable).
+
+    ``road_classes`` and ``segment_length`` describe the road of section 4.3 (NOTES
+    item 5: 100 m per class is the project's documented default), ``road_seed``
+    fixes its realisation, ``speed`` [m/s] and ``dt`` [s] the simulation.
+    """
+
+    road_classes: str = "ABC"
+    segment_length: float = 100.0
+    road_seed: int = 0
+    speed: float = hc.PAPER_SPEED
+    dt: float = 1e-3
+
+
+@dataclass(frozen=True)
+class StudySettings:
+    """Every setting that determines a study's results; ``--resume`` compares these.
+
+    The defaults are the paper's (section 5): population 200, 3000 generations, the
+    A->B->C road at 24.4 m/s. Operators are fixed in :mod:`nsga2_study.study`.
+    """
+
+    pop_size: int = 200
+    generations: int = 3000
+    seed: int = 1
+    road_classes: str = "ABC"
+    segment_length: float = 100.0
+    road_seed: int = 0
+    speed: float = hc.PAPER_SPEED
+    dt: float = 1e-3
+
+    def __post_init__(self) -> None:
+        for name in ("pop_size", "generations", "seed", "road_seed"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+                raise ValueError(f"{name} must be an integer, got {v!r}")
+        if self.pop_size < 4:
+            raise ValueError(f"pop_size must be >= 4 (NSGA-II needs parents to mate), got {self.pop_size}")
+        if self.generations < 1:
+            raise ValueError(f"generations must be >= 1, got {self.generations}")
+        if self.seed < 0 or self.road_seed < 0:
+            raise ValueError(f"seeds must be >= 0, got seed={self.seed}, road_seed={self.road_seed}")
+        for name in ("segment_length", "speed", "dt"):
+            v = float(getattr(self, name))
+            if not (np.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be a positive finite number, got {getattr(self, name)!r}")
+        letters = str(self.road_classes).upper()
+        if not letters or any(c not in hc.ROAD_CLASSES for c in letters):
+            raise ValueError(
+                f"road_classes must be ISO 8608 class letters ({''.join(hc.ROAD_CLASSES)}), "
+                f"got {self.road_classes!r}"
+            )
+        object.__setattr__(self, "road_classes", letters)
+
+    @property
+    def env(self) -> EnvSettings:
+        """The environment part of the settings."""
+        return EnvSettings(self.road_classes, float(self.segment_length), int(self.road_seed),
+                           float(self.speed), float(self.dt))  # fmt: skip
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict (JSON-friendly) of every field."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> StudySettings:
+        """Inverse of :meth:`to_dict`; unknown keys are an error."""
+        names = {f.name for f in fields(cls)}
+        unknown = set(data) - names
+        if unknown:
+            raise ValueError(f"unknown study settings: {', '.join(sorted(unknown))}")
+        return cls(**data)
+
+    def differences(self, other: StudySettings) -> list[tuple[str, Any, Any]]:
+        """(field, self's value, other's value) for every field that differs."""
+        return [
+            (f.name, getattr(self, f.name), getattr(other, f.name))
+            for f in fields(self)
+            if getattr(self, f.name) != getattr(other, f.name)
+        ]
+
+
+# ------------------------------------------------------------------ environment
+
+_ENV_CACHE: dict[EnvSettings, Any] = {}
+_ENV_LOCK = threading.Lock()
+
+
+def design_env(settings: EnvSettings) -> Any:
+    """The design-mode environment for ``settings``, built once per process.
+
+    Returns the *unwrapped* ``HalfCarRoadEnv`` of ``gym.make(ENV_ID, mode="design",
+    ...)``: its ``evaluate(X)`` maps physical designs (n, 6) to objectives (n, 3) and
+    its ``road`` is the :class:`halfcar_env.Road` in use. Cached per process because
+    building the road costs milliseconds and a worker sees thousands of chunks.
+    """
+    with _ENV_LOCK:
+        env = _ENV_CACHE.get(settings)
+        if env is None:
+            import gymnasium as gym
+
+            if ENV_ID not in gym.registry:  # TODO(study): remove once halfcar_env/env.py lands
+                env = _design_env(settings)
+                _ENV_CACHE[settings] = env
+                return env
+            env = gym.make(
+                ENV_ID,
+                mode="design",
+                road_classes=settings.road_classes,
+                segment_length=settings.segment_length,
+                speed=settings.speed,
+                dt=settings.dt,
+                road_seed=settings.road_seed,
+            ).unwrapped
+            _ENV_CACHE[settings] = env
+        return env
+
+
+class _DesignEnvStandIn:
+    """Temporary stand-in for the design-mode env (same evaluate/road/speed/dt/params)."""
+
+    def __init__(self, settings: EnvSettings) -> None:
+        self.road = hc.Road.iso8608(settings.road_classes, settings.segment_length, seed=settings.road_seed)
+        self.speed, self.dt, self.params = settings.speed, settings.dt, hc.VehicleParams()
+
+    def evaluate(self, designs: NDArray[np.float64]) -> NDArray[np.float64]:
+        return hc.evaluate_designs(designs, self.road, self.speed, self.dt, self.params)
+
+
+def _design_env(settings: EnvSettings) -> _DesignEnvStandIn:
+    return _DesignEnvStandIn(settings)
+
+
+def evaluate_chunk(X: NDArray[np.float64], settings: EnvSettings) -> NDArray[np.float64]:
+    """Objectives (k, 3) of k designs through the env's batched design mode.
+
+    Module-level so Dask can ship it to workers by reference; each row's result is
+    independent of the others (one compiled lane per design), so any chunking of
+    a population gives bit-identical objectives.
+    """
+    X = np.ascontiguousarray(X, dtype=np.float64)
+    # pymoo may produce values a few ulp outside the box after repair; the env checks
+    # the bounds strictly, so pin them (a no-op for every in-box design).
+    np.clip(X, hc.DESIGN_LOWER, hc.DESIGN_UPPER, out=X)
+    return np.asarray(design_env(settings).evaluate(X), dtype=np.float64)
+
+
+# ----------------------------------------------------------------------- Problem
+
+
+class HalfCarDesignProblem(Problem):
+    """min [f1, f2, f3](x) over the box of eqs. (25)-(30), one env call per population.
+
+    ``client`` (a ``distributed.Client``) spreads each population over the cluster in
+    ``n_chunks`` pieces (default: one per worker thread); without it evaluation is
+    in-process. The client is not pickled with the problem (checkpoints hold no live
+    connections); :meth:`attach` sets it again after a resume.
+    """
+
+    def __init__(
+        self,
+        settings: EnvSettings,
+        client: Client | None = None,
+        n_chunks: int | None = None,
+    ) -> None:
+        super().__init__(
+            n_var=6,
+            n_obj=3,
+            xl=np.array(hc.DESIGN_LOWER),
+            xu=np.array(hc.DESIGN_UPPER),
+            elementwise=False,
+        )
+        self.settings = settings
+        self._client = client
+        self._n_chunks = n_chunks
+        self.reset_timing()
+
+    def attach(self, client: Client | None, n_chunks: int | None = None) -> None:
+        """Use ``client`` (or in-process evaluation for None) from now on."""
+        self._client = client
+        self._n_chunks = n_chunks
+
+    def reset_timing(self) -> None:
+        """Zero the evaluation counters (seconds, calls, designs)."""
+        self.eval_seconds = 0.0
+        self.eval_calls = 0
+        self.eval_designs = 0
+
+    def _evaluate(self, X: NDArray[np.float64], out: dict[str, Any], *args: Any, **kwargs: Any) -> None:
+        t0 = time.perf_counter()
+        out["F"] = chunked_map(evaluate_chunk, X, self.settings, client=self._client, n_chunks=self._n_chunks)
+        self.eval_seconds += time.perf_counter() - t0
+        self.eval_calls += 1
+        self.eval_designs += len(X)
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_client"] = None  # a live connection never goes into a checkpoint
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self.reset_timing()

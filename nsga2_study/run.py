@@ -1,0 +1,329 @@
+"""Command line and orchestration: ``python -m nsga2_study run --out DIR [options]``.
+
+Every check that can fail (option values, the output directory, an existing study,
+a resume whose settings differ from the checkpoint) runs *before* anything is
+written, so a rejected command leaves every existing file as it was. Exit codes:
+0 success, 1 a run-time error with a message (``nsga2_study: error: ...``),
+2 a command-line error (argparse), 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import halfcar_env as hc
+from halfcar_env.distributed import DistributedError, dask_client, map_tasks, total_threads
+from halfcar_env.io import OutputDirectoryError, check_output_dir
+
+from .checkpoint import (
+    CHECKPOINT_NAME,
+    STUDY_NAME,
+    CheckpointError,
+    SettingsMismatchError,
+    check_same_settings,
+    load_checkpoint,
+    read_study_file,
+    save_checkpoint,
+    write_study_file,
+)
+from .problem import StudySettings
+
+if TYPE_CHECKING:  # pragma: no cover
+    from distributed import Client
+
+__all__ = ["QUICK", "Plan", "StudyExistsError", "build_parser", "execute", "main", "prepare", "run_study"]
+
+#: The --quick profile (the README's default run): every output in a few seconds.
+QUICK = {"pop_size": 60, "generations": 60, "checkpoint_every": 10}
+DEFAULT_CHECKPOINT_EVERY = 100
+
+
+class StudyExistsError(RuntimeError):
+    """The output directory already holds a study and neither --resume nor --overwrite was given."""
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A validated study to execute (picklable: it travels to Dask workers for --seeds)."""
+
+    settings: StudySettings
+    out: Path
+    mode: str  # "fresh", "resume" (from a checkpoint) or "done" (checkpoint at the last generation)
+    start_generation: int = 0
+    overwrite: bool = False
+
+
+def prepare(settings: StudySettings, out: str | os.PathLike[str], *, resume: bool, overwrite: bool) -> Plan:
+    """Validate everything about running ``settings`` in ``out``; write nothing but the directory.
+
+    Raises OutputDirectoryError, StudyExistsError, SettingsMismatchError or
+    CheckpointError with a message meant for the user.
+    """
+    path = check_output_dir(out)
+    ckpt, study = path / CHECKPOINT_NAME, path / STUDY_NAME
+    if resume:
+        if ckpt.exists():
+            state = load_checkpoint(ckpt)
+            check_same_settings(state.settings, settings, f"{ckpt}")
+            mode = "done" if state.generation >= settings.generations else "resume"
+            return Plan(settings, path, mode, state.generation)
+        if study.exists():  # killed before its first checkpoint: start again, same settings
+            check_same_settings(read_study_file(study), settings, f"{study}")
+        return Plan(settings, path, "fresh")
+    if (ckpt.exists() or study.exists()) and not overwrite:
+        raise StudyExistsError(
+            f"{str(path)!r} already holds a study ({STUDY_NAME}/{CHECKPOINT_NAME}); "
+            f"use --resume to continue it, --overwrite to replace it, or another --out"
+        )
+    return Plan(settings, path, "fresh", overwrite=overwrite)
+
+
+def execute(
+    plan: Plan,
+    *,
+    client: Client | None = None,
+    n_chunks: int | None = None,
+    checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY,
+    quiet: bool = False,
+    figures: bool = True,
+    position: int | None = None,
+) -> dict[str, Any]:
+    """Run (or finish) a prepared study and write its outputs; returns ``result.json``'s dict."""
+    from .report import write_outputs
+    from .study import StudyRun, run_generations
+
+    ckpt = plan.out / CHECKPOINT_NAME
+    if plan.mode == "fresh":
+        if plan.overwrite and ckpt.exists():
+            ckpt.unlink()  # a stale checkpoint must never be resumed into the new study
+        run = StudyRun.fresh(plan.settings, client, n_chunks)
+        write_study_file(plan.out / STUDY_NAME, plan.settings)
+    else:
+        state = load_checkpoint(ckpt)
+        check_same_settings(state.settings, plan.settings, str(ckpt))  # the file may have changed since
+        run = StudyRun.resumed(plan.settings, state.algorithm, state.generation, client, n_chunks)
+
+    def checkpoint(r: StudyRun) -> None:
+        save_checkpoint(ckpt, r.settings, r.algorithm, r.generation)
+
+    bar = None
+    if not quiet and not run.finished:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=plan.settings.generations, initial=run.generation, unit="gen",
+                   desc=f"NSGA-II seed {plan.settings.seed}", position=position, leave=True,
+                   dynamic_ncols=True, mininterval=0.2, file=sys.stderr)  # fmt: skip
+    try:
+        run_generations(run, checkpoint=checkpoint, checkpoint_every=checkpoint_every, progress=bar)
+    finally:
+        if bar is not None:
+            bar.close()
+    return write_outputs(run, plan.out, figures=figures)
+
+
+def _execute_task(job: tuple[Plan, int, bool]) -> dict[str, Any]:
+    """One seed of --seeds on a Dask worker: in-process evaluation, no progress bar."""
+    plan, checkpoint_every, figures = job
+    return execute(plan, checkpoint_every=checkpoint_every, quiet=True, figures=figures)
+
+
+def run_study(
+    settings: StudySettings,
+    out: str | os.PathLike[str],
+    *,
+    seeds: Sequence[int] | None = None,
+    resume: bool = False,
+    overwrite: bool = False,
+    checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    n_chunks: int | None = None,
+    quiet: bool = False,
+    figures: bool = True,
+) -> list[dict[str, Any]]:
+    """The CLI's ``run`` as a function: one seed, or each of ``seeds`` in ``out/seed-<s>``.
+
+    With ``workers``/``scheduler`` a single seed sends each population to the cluster
+    in chunks; several seeds run as one task each (every task evaluates in-process on
+    its worker, so the output directory must be on a file system the workers share).
+    """
+    if seeds:
+        plans = [prepare(replace(settings, seed=s), Path(out) / f"seed-{s}", resume=resume, overwrite=overwrite)
+                 for s in seeds]  # fmt: skip
+    else:
+        plans = [prepare(settings, out, resume=resume, overwrite=overwrite)]
+    for p in plans:
+        if not quiet and p.mode != "fresh":
+            print(f"resuming {p.out} at generation {p.start_generation} of {p.settings.generations}", file=sys.stderr)
+    with dask_client(workers, scheduler) as client:
+        if client is not None and not quiet:
+            print(f"Dask: {total_threads(client)} worker thread(s) at {client.scheduler.address}", file=sys.stderr)
+        if not seeds:
+            results = [execute(plans[0], client=client, n_chunks=n_chunks, checkpoint_every=checkpoint_every,
+                               quiet=quiet, figures=figures)]  # fmt: skip
+        elif client is None:
+            results = [execute(p, checkpoint_every=checkpoint_every, quiet=quiet, figures=figures) for p in plans]
+        else:
+            bar = None
+            if not quiet:
+                from tqdm.auto import tqdm
+
+                bar = tqdm(total=len(plans), unit="seed", desc="NSGA-II seeds on Dask", file=sys.stderr)
+            try:
+                results = map_tasks(_execute_task, [(p, checkpoint_every, figures) for p in plans], client=client,
+                                    on_result=lambda i, r: bar.update(1) if bar is not None else None)  # fmt: skip
+            finally:
+                if bar is not None:
+                    bar.close()
+    if seeds:
+        from .report import write_seeds_summary
+
+        write_seeds_summary(Path(out), list(seeds), results)
+    return results
+
+
+# ----------------------------------------------------------------------- CLI
+
+
+def _int_at_least(lo: int, what: str) -> Any:
+    def parse(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{what} must be an integer, got {text!r}") from None
+        if v < lo:
+            raise argparse.ArgumentTypeError(f"{what} must be >= {lo}, got {v}")
+        return v
+
+    return parse
+
+
+def _positive_float(what: str) -> Any:
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{what} must be a number, got {text!r}") from None
+        if not (v > 0 and v < float("inf")):
+            raise argparse.ArgumentTypeError(f"{what} must be a positive finite number, got {text}")
+        return v
+
+    return parse
+
+
+def _seed_list(text: str) -> list[int]:
+    parse = _int_at_least(0, "each seed")
+    items = [t.strip() for t in text.split(",") if t.strip()]
+    if not items:
+        raise argparse.ArgumentTypeError(f"--seeds needs a comma-separated list of seeds, got {text!r}")
+    seeds = [parse(t) for t in items]
+    if len(set(seeds)) != len(seeds):
+        raise argparse.ArgumentTypeError(f"--seeds must not repeat a seed, got {text!r}")
+    return seeds
+
+
+def _road_classes(text: str) -> str:
+    letters = text.strip().upper()
+    if not letters or any(c not in hc.ROAD_CLASSES for c in letters):
+        raise argparse.ArgumentTypeError(
+            f"road classes must be ISO 8608 letters among {''.join(hc.ROAD_CLASSES)}, e.g. ABC; got {text!r}"
+        )
+    return letters
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``nsga2_study`` argument parser."""
+    parser = argparse.ArgumentParser(
+        prog="python -m nsga2_study",
+        description="The paper's NSGA-II suspension study (Fossati & Miguel, section 5) on the half-car env.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    p = sub.add_parser("run", help="run (or resume) a study and write front, hypervolume, figures and report",
+                       description="Run the three-objective NSGA-II study. Paper defaults: 200 x 3000.")  # fmt: skip
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
+    p.add_argument("--pop-size", type=_int_at_least(4, "--pop-size"), metavar="N",
+                   help="population size (default 200; --quick: 60)")
+    p.add_argument("--generations", type=_int_at_least(1, "--generations"), metavar="G",
+                   help="generations (default 3000; --quick: 60)")
+    seeds = p.add_mutually_exclusive_group()
+    seeds.add_argument("--seed", type=_int_at_least(0, "--seed"), default=1, help="NSGA-II seed (default 1)")
+    seeds.add_argument("--seeds", type=_seed_list, metavar="S1,S2,...",
+                       help="independent seeds, each in DIR/seed-S; summary with a 95%% CI of the hypervolume")
+    p.add_argument("--quick", action="store_true",
+                   help="the quick profile: 60 x 60, checkpoint every 10 (explicit options still win)")
+    p.add_argument("--resume", action="store_true", help="continue the study in DIR from its checkpoint")
+    p.add_argument("--overwrite", action="store_true", help="replace a study already in DIR")
+    p.add_argument("--checkpoint-every", type=_int_at_least(1, "--checkpoint-every"), metavar="K",
+                   help=f"checkpoint every K generations (default {DEFAULT_CHECKPOINT_EVERY}; --quick: 10)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=_int_at_least(1, "--workers"), metavar="N",
+                       help="start a Dask LocalCluster with N worker processes")
+    where.add_argument("--scheduler", metavar="ADDRESS", help="join a running Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument("--chunks", type=_int_at_least(1, "--chunks"), metavar="N",
+                   help="population chunks per generation on Dask (default: one per worker thread)")
+    p.add_argument("--road-classes", type=_road_classes, default="ABC", metavar="LETTERS",
+                   help="ISO 8608 classes of the road segments, in order (default ABC)")
+    p.add_argument("--segment-length", type=_positive_float("--segment-length"), default=100.0, metavar="M",
+                   help="length of each road segment [m] (default 100; NOTES item 5)")
+    p.add_argument("--road-seed", type=_int_at_least(0, "--road-seed"), default=0, help="road realisation (default 0)")
+    p.add_argument("--speed", type=_positive_float("--speed"), default=hc.PAPER_SPEED, help="speed [m/s] (default 24.4)")
+    p.add_argument("--dt", type=_positive_float("--dt"), default=1e-3, help="time step [s] (default 0.001)")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--quiet", action="store_true", help="no progress bar and no messages")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``python -m nsga2_study``; returns the exit code."""
+    args = build_parser().parse_args(argv)
+    quick = args.quick
+    settings_kw = {
+        "pop_size": args.pop_size or (QUICK["pop_size"] if quick else 200),
+        "generations": args.generations or (QUICK["generations"] if quick else 3000),
+        "seed": args.seed,
+        "road_classes": args.road_classes,
+        "segment_length": args.segment_length,
+        "road_seed": args.road_seed,
+        "speed": args.speed,
+        "dt": args.dt,
+    }
+    every = args.checkpoint_every or (QUICK["checkpoint_every"] if quick else DEFAULT_CHECKPOINT_EVERY)
+    try:
+        settings = StudySettings(**settings_kw)
+        _check_time_step(settings)
+        results = run_study(
+            settings, args.out, seeds=args.seeds, resume=args.resume, overwrite=args.overwrite,
+            checkpoint_every=every, workers=args.workers, scheduler=args.scheduler, n_chunks=args.chunks,
+            quiet=args.quiet, figures=not args.no_figures,
+        )  # fmt: skip
+    except KeyboardInterrupt:
+        print("nsga2_study: interrupted; continue with the same command plus --resume", file=sys.stderr)
+        return 130
+    except (ValueError, OSError, RuntimeError) as exc:
+        # OutputDirectoryError, StudyExistsError, SettingsMismatchError, CheckpointError,
+        # DistributedError and invalid settings all carry a message for the user.
+        kind = "" if isinstance(exc, (OutputDirectoryError, StudyExistsError, SettingsMismatchError,
+                                      CheckpointError, DistributedError, ValueError)) else f"{type(exc).__name__}: "  # fmt: skip
+        print(f"nsga2_study: error: {kind}{exc}", file=sys.stderr)
+        return 1
+    if not args.quiet:
+        for r in results:
+            s = r["settings"]
+            print(f"seed {s['seed']}: {r['front_size']} designs on the front, hypervolume {r['hypervolume']:.6f}, "
+                  f"min f1 {r['extremes']['A']['f'][0]:.4f} m/s^2")  # fmt: skip
+        print(f"outputs in {args.out}")
+    return 0
+
+
+def _check_time_step(settings: StudySettings) -> None:
+    """Reject a dt the core cannot integrate before any file is written (ValueError)."""
+    from halfcar_env.simulate import check_time_step
+
+    road = hc.Road.iso8608(settings.road_classes, settings.segment_length, seed=settings.road_seed)
+    check_time_step(hc.DESIGN_UPPER[None, :].copy(), road, settings.speed, settings.dt, hc.VehicleParams())

@@ -1,0 +1,245 @@
+"""Run the paper's NSGA-II study: algorithm, per-generation recorder, checkpointed loop.
+
+Algorithm (section 5 and NOTES item 6): pymoo's ``NSGA2`` with population 200,
+``SBX(prob=0.9)`` (crossover probability per mating) and
+``PM(prob=1.0, prob_var=0.1)`` (each variable of each offspring mutated with
+probability 0.1, as in Deb's NSGA-II). The paper gives no distribution indices, so
+pymoo's defaults are used: SBX eta = 15, PM eta = 20; everything else (binary
+tournament on rank and crowding, rank-and-crowding survival, duplicate elimination,
+random initial sampling) is pymoo's NSGA2 default too.
+
+Hypervolume (``hypervolume.csv``): objectives are divided by those of
+``halfcar_env.DEFAULT_DESIGN`` (the centre of the design box) on the same road, and
+the reference point is (4, 4, 4) in those units: all 64 corners of the design box
+evaluate inside it on the default road, so no sensible design is cut off. pymoo's
+``HV`` indicator (moocore underneath) computes it. Two columns:
+
+* ``hv`` - HV of the non-dominated set of *every design evaluated so far* (an
+  unbounded archive). It never decreases, by construction.
+* ``hv_population`` - HV of the current population's first front, the curve pymoo
+  examples plot. NSGA-II's crowding truncation drops non-dominated points once the
+  first front outgrows the population, so this one can dip slightly.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+from pymoo.algorithms.moo.nsga2 import NSGA2
+from pymoo.core.callback import Callback
+from pymoo.indicators.hv import HV
+from pymoo.operators.crossover.sbx import SBX
+from pymoo.operators.mutation.pm import PM
+
+import halfcar_env as hc
+
+from .problem import HalfCarDesignProblem, StudySettings, evaluate_chunk
+
+if TYPE_CHECKING:  # pragma: no cover
+    from distributed import Client
+
+__all__ = [
+    "CROSSOVER_PROB",
+    "HV_REFERENCE",
+    "MUTATION_PROB_VAR",
+    "GenerationRecorder",
+    "StudyRun",
+    "make_algorithm",
+    "objective_scale",
+    "run_generations",
+]
+
+CROSSOVER_PROB = 0.9  # section 5, per mating
+MUTATION_PROB_VAR = 0.1  # section 5, per variable (NOTES item 6)
+#: Hypervolume reference point in units of the DEFAULT_DESIGN's objectives.
+HV_REFERENCE = 4.0
+
+HV_COLUMNS = (
+    "generation", "evaluations", "hv", "hv_population", "n_population_front", "n_archive",
+    "min_f1 [m/s^2]", "min_f2 [m]", "min_f3 [m]",
+)  # fmt: skip
+
+
+def make_algorithm(settings: StudySettings) -> NSGA2:
+    """pymoo NSGA-II with the paper's probabilities and pymoo's default eta values."""
+    return NSGA2(
+        pop_size=settings.pop_size,
+        crossover=SBX(prob=CROSSOVER_PROB),  # eta: pymoo default (15)
+        mutation=PM(prob=1.0, prob_var=MUTATION_PROB_VAR),  # eta: pymoo default (20)
+        eliminate_duplicates=True,
+    )
+
+
+def objective_scale(settings: StudySettings) -> NDArray[np.float64]:
+    """Objectives [f1, f2, f3] of DEFAULT_DESIGN on the study's road: the HV units."""
+    return evaluate_chunk(np.array(hc.DEFAULT_DESIGN)[None, :], settings.env)[0]
+
+
+class GenerationRecorder(Callback):
+    """pymoo callback keeping one row of ``hypervolume.csv`` per generation.
+
+    It lives inside the algorithm (``algorithm.callback``), so a checkpoint carries
+    the history and the archive, and a resumed run appends to them seamlessly. Memory
+    is the archive (a few 10^4 points x 3 floats at the paper's scale) plus ~80 bytes
+    per generation; no population is copied (unlike ``save_history=True``).
+    """
+
+    def __init__(self, scale: NDArray[np.float64]) -> None:
+        super().__init__()
+        self.scale = np.asarray(scale, dtype=np.float64).copy()
+        self.indicator = HV(ref_point=np.full(3, HV_REFERENCE))
+        self.archive = np.empty((0, 3))  # normalised objectives, non-dominated
+        self.rows: list[tuple[Any, ...]] = []
+        self.seconds = 0.0  # time spent here (benchmark split), not pickled meaningfully
+
+    def notify(self, algorithm: Any) -> None:
+        import moocore  # pymoo's own hypervolume backend; dominance filter for the archive
+
+        t0 = time.perf_counter()
+        opt_F = algorithm.opt.get("F")
+        new_F = algorithm.off.get("F") if algorithm.off is not None else algorithm.pop.get("F")
+        merged = np.vstack([self.archive, new_F / self.scale])
+        # keep_weakly=False keeps the first of duplicated points: the archive never
+        # loses a point it already had, so hv can only grow.
+        self.archive = merged[moocore.is_nondominated(merged)]
+        hv_archive = float(self.indicator(self.archive))
+        hv_pop = float(self.indicator(opt_F / self.scale))
+        lo = opt_F.min(axis=0)
+        self.rows.append((
+            int(algorithm.n_iter), int(algorithm.evaluator.n_eval), hv_archive, hv_pop,
+            int(len(opt_F)), int(len(self.archive)), float(lo[0]), float(lo[1]), float(lo[2]),
+        ))  # fmt: skip
+        self.seconds += time.perf_counter() - t0
+
+    @property
+    def hv(self) -> float:
+        """Latest archive hypervolume (NaN before the first generation)."""
+        return self.rows[-1][2] if self.rows else float("nan")
+
+
+@dataclass
+class StudyRun:
+    """A live study: its algorithm (fresh or resumed) and timing of this session."""
+
+    settings: StudySettings
+    algorithm: NSGA2
+    start_generation: int = 0
+    loop_seconds: float = 0.0
+    checkpoint_seconds: float = 0.0
+    checkpoints_written: int = 0
+    timings: dict[str, float] = field(default_factory=dict)
+
+    @classmethod
+    def fresh(cls, settings: StudySettings, client: Client | None = None, n_chunks: int | None = None) -> StudyRun:
+        """Set up a new algorithm for ``settings`` (nothing evaluated yet)."""
+        problem = HalfCarDesignProblem(settings.env, client, n_chunks)
+        algorithm = make_algorithm(settings)
+        algorithm.setup(
+            problem,
+            termination=("n_gen", settings.generations),
+            seed=settings.seed,  # -> algorithm.random_state = np.random.default_rng(seed)
+            callback=GenerationRecorder(objective_scale(settings)),
+            verbose=False,
+        )
+        return cls(settings, algorithm)
+
+    @classmethod
+    def resumed(
+        cls, settings: StudySettings, algorithm: NSGA2, generation: int,
+        client: Client | None = None, n_chunks: int | None = None,
+    ) -> StudyRun:  # fmt: skip
+        """Continue an unpickled algorithm; the client is attached again."""
+        algorithm.problem.attach(client, n_chunks)
+        return cls(settings, algorithm, start_generation=generation)
+
+    @property
+    def problem(self) -> HalfCarDesignProblem:
+        return self.algorithm.problem  # type: ignore[no-any-return]
+
+    @property
+    def recorder(self) -> GenerationRecorder:
+        return self.algorithm.callback  # type: ignore[no-any-return]
+
+    @property
+    def generation(self) -> int:
+        """Completed generations."""
+        return len(self.recorder.rows)
+
+    @property
+    def finished(self) -> bool:
+        return self.generation >= self.settings.generations
+
+    def front(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Final (or current) non-dominated set (X, F), sorted by f1, then f2, f3."""
+        opt = self.algorithm.opt
+        X, F = np.asarray(opt.get("X"), dtype=np.float64), np.asarray(opt.get("F"), dtype=np.float64)
+        order = np.lexsort((F[:, 2], F[:, 1], F[:, 0]))
+        return X[order], F[order]
+
+
+def run_generations(
+    run: StudyRun,
+    *,
+    checkpoint: Any = None,
+    checkpoint_every: int = 100,
+    progress: Any = None,
+) -> None:
+    """Advance ``run`` to its last generation.
+
+    ``checkpoint(run)`` is called after every ``checkpoint_every`` completed
+    generations and after the last one; ``progress`` (a tqdm bar or None) is advanced
+    once per generation with evaluations/s and the current hypervolume.
+    """
+    alg = run.algorithm
+    problem = run.problem
+    t_start = time.perf_counter()
+    evals0 = alg.evaluator.n_eval
+    last_postfix = 0.0
+    while not run.finished and alg.has_next():
+        alg.next()
+        gen = run.generation
+        if progress is not None:
+            now = time.perf_counter()
+            progress.update(1)
+            if now - last_postfix > 0.25:  # formatting every generation is wasted work
+                rate = (alg.evaluator.n_eval - evals0) / max(now - t_start, 1e-9)
+                progress.set_postfix_str(f"{rate:,.0f} evals/s, hv {run.recorder.hv:.6f}", refresh=False)
+                last_postfix = now
+        if checkpoint is not None and (gen % checkpoint_every == 0 or run.finished):
+            t0 = time.perf_counter()
+            checkpoint(run)
+            run.checkpoint_seconds += time.perf_counter() - t0
+            run.checkpoints_written += 1
+    run.loop_seconds += time.perf_counter() - t_start
+    if progress is not None and run.recorder.rows:
+        rate = (alg.evaluator.n_eval - evals0) / max(run.loop_seconds, 1e-9)
+        progress.set_postfix_str(f"{rate:,.0f} evals/s, hv {run.recorder.hv:.6f}", refresh=True)
+    n = max(run.generation - run.start_generation, 1)
+    run.timings = {
+        "generations_run": float(run.generation - run.start_generation),
+        "loop_seconds": run.loop_seconds,
+        "evaluation_seconds": problem.eval_seconds,
+        "recorder_seconds": run.recorder.seconds,
+        "checkpoint_seconds": run.checkpoint_seconds,
+        "ms_per_generation": 1e3 * run.loop_seconds / n,
+        "evaluation_ms_per_generation": 1e3 * problem.eval_seconds / n,
+        "recorder_ms_per_generation": 1e3 * run.recorder.seconds / n,
+        "pymoo_ms_per_generation": 1e3 * (run.loop_seconds - problem.eval_seconds - run.recorder.seconds
+                                          - run.checkpoint_seconds) / n,
+    }  # fmt: skip
+
+
+def hypervolume_rows(run: StudyRun) -> list[tuple[Any, ...]]:
+    """Rows of ``hypervolume.csv`` (columns :data:`HV_COLUMNS`)."""
+    return list(run.recorder.rows)
+
+
+def output_paths(out: Path) -> dict[str, Path]:
+    """Names of the files a finished study leaves in ``out``."""
+    names = ["front.csv", "hypervolume.csv", "extremes.csv", "road.csv", "report.md", "result.json"]
+    return {n: out / n for n in names}
