@@ -287,7 +287,7 @@ class Skyhook(_VelocityFeedback):
     name = "skyhook"
     description = "skyhook damping of the absolute body velocity"
 
-    def __init__(self, c_sky: float = 10_000.0, law: str = "continuous", name: str | None = None) -> None:
+    def __init__(self, c_sky: float = 20_000.0, law: str = "continuous", name: str | None = None) -> None:
         super().__init__(law, name)
         self.c_sky = float(c_sky)  # [N s/m]
 
@@ -319,7 +319,7 @@ class Hybrid(_VelocityFeedback):
     name = "hybrid"
     description = "blend of skyhook and groundhook"
 
-    def __init__(self, alpha: float = 0.7, c_sky: float = 10_000.0, c_gnd: float = 1_000.0,
+    def __init__(self, alpha: float = 0.7, c_sky: float = 20_000.0, c_gnd: float = 4_000.0,
                  law: str = "continuous", name: str | None = None) -> None:  # fmt: skip
         super().__init__(law, name)
         if not 0.0 <= alpha <= 1.0:

@@ -257,7 +257,7 @@ def _plots(rows: Sequence[PolicyRow], traces: Mapping[str, Mapping[str, Any]], t
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for pol, tr in traces.items():
         fs = 1.0 / float(tr["dt"])
-        f, p = scipy.signal.welch(np.asarray(tr["seat_acc"]), fs=fs, nperseg=min(1024, len(tr["seat_acc"])))
+        f, p = scipy.signal.welch(np.asarray(tr["seat_acc"]), fs=fs, nperseg=min(256, len(tr["seat_acc"])))
         style = dict(color="k", lw=2.0, ls="--") if pol == "passive" else dict(lw=1.0)
         ax.loglog(f[1:], p[1:], label=pol, **style)
     ax.set_xlabel("frequency [Hz]")

@@ -1,0 +1,184 @@
+"""Leaderboard CLI: outputs, determinism, Dask, suites, and bad input leaving no files."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import halfcar_env
+from baselines.leaderboard import OUTPUT_FILES, main
+from baselines.report import iqm
+from baselines.suites import SuiteError, load_suite
+
+# A two-episode suite keeps the CLI tests fast; the quick suite is exercised once.
+TINY = """\
+suite: tiny
+version: 3
+defaults: {segment_length: 40.0, actuator: active, observation: sensors}
+scenarios:
+  - {name: C-20, road_classes: C, speed: 20.0}
+seeds: {public: [0, 1], held_out: [7]}
+"""
+
+
+@pytest.fixture()
+def tiny_suite(tmp_path: Path) -> Path:
+    p = tmp_path / "tiny.yaml"
+    p.write_text(TINY)
+    return p
+
+
+def _run(args: list[str], capsys) -> tuple[int, str]:
+    code = main([*args, "--no-progress"])
+    return code, capsys.readouterr().err
+
+
+def _no_outputs(out: Path) -> bool:
+    return not out.exists() or not any(out.iterdir())
+
+
+def test_quick_suite_outputs(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "lb"
+    code, err = _run(["--suite", "quick", "--policies", "passive,skyhook,groundhook,hybrid,lqr", "--out", str(out)],
+                     capsys)  # fmt: skip
+    assert code == 0, err
+    for name in OUTPUT_FILES:
+        assert (out / name).stat().st_size > 0, name
+    rows = list(csv.DictReader((out / "leaderboard.csv").open()))
+    assert [r["policy"] for r in rows] == ["passive", "skyhook", "groundhook", "hybrid", "lqr"]
+    for r in rows:
+        assert float(r["seat_acc_rms"]) > 0 and math.isfinite(float(r["score"]))
+        assert int(r["n_episodes"]) == 9
+    assert float(rows[0]["score"]) == 1.0
+    doc = json.loads((out / "leaderboard.json").read_text())
+    assert doc["suite"] == "quick" and doc["suite_version"] == load_suite("quick").version
+    assert doc["package_version"] == halfcar_env.__version__
+    assert len(doc["episodes"]) == 5 * 9
+    md = (out / "leaderboard.md").read_text()
+    assert "lqr (privileged)" in md and "| skyhook |" in md
+    assert (out / "scores.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_leaderboard_is_deterministic(tmp_path: Path, tiny_suite: Path, capsys) -> None:
+    outs = [tmp_path / "a", tmp_path / "b"]
+    for out in outs:
+        code, err = _run(["--suite", str(tiny_suite), "--policies", "skyhook,hybrid-onoff,lqr", "--out", str(out)],
+                         capsys)  # fmt: skip
+        assert code == 0, err
+    for name in OUTPUT_FILES:
+        assert (outs[0] / name).read_bytes() == (outs[1] / name).read_bytes(), name
+
+
+def test_held_out_reported_separately(tmp_path: Path, tiny_suite: Path, capsys) -> None:
+    out = tmp_path / "lb"
+    assert _run(["--suite", str(tiny_suite), "--policies", "skyhook", "--out", str(out), "--no-plots"], capsys)[0] == 0
+    doc = json.loads((out / "leaderboard.json").read_text())
+    assert set(doc["splits"]) == {"public", "held_out"}
+    assert {e["seed"] for e in doc["episodes"] if e["split"] == "held_out"} == {7}
+    row = next(csv.DictReader((out / "leaderboard.csv").open()))
+    assert row["held_out_n_episodes"] == "1"
+    assert "Held-out seeds" in (out / "leaderboard.md").read_text()
+
+
+@pytest.mark.slow
+def test_dask_matches_in_process(tmp_path: Path, tiny_suite: Path, capsys) -> None:
+    a, b = tmp_path / "a", tmp_path / "b"
+    args = ["--suite", str(tiny_suite), "--policies", "skyhook,lqr", "--no-plots", "--chunk", "1"]
+    assert _run([*args, "--out", str(a)], capsys)[0] == 0
+    code, err = _run([*args, "--out", str(b), "--workers", "2"], capsys)
+    assert code == 0, err
+    for name in ("leaderboard.csv", "leaderboard.json", "leaderboard.md"):
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+
+
+def test_iqm_and_scores() -> None:
+    x = np.array([0.0, 1.0, 2.0, 3.0, 100.0, -100.0, 1.5, 2.5])
+    assert iqm(x) == pytest.approx(np.mean([1.0, 1.5, 2.0, 2.5]))
+
+
+# ---------------------------------------------------------------- bad input
+
+
+@pytest.mark.parametrize(
+    ("policies", "message"),
+    [
+        ("passive,skyhok", "unknown policy 'skyhok'"),
+        ("ppo:{tmp}/missing", "does not exist"),
+        ("ppo:{tmp}/corrupt.zip", "cannot load model"),
+        ("ppo", "needs a path"),
+        ("skyhook,skyhook", "listed twice"),
+        ("nsga2-knee:{tmp}/nostudy", "no NSGA-II extremes"),
+    ],
+)
+def test_bad_policy_gives_clear_error_and_no_files(tmp_path: Path, capsys, policies: str, message: str) -> None:
+    (tmp_path / "corrupt.zip").write_bytes(b"PK\x03\x04 this is not a model")
+    out = tmp_path / "lb"
+    code, err = _run(["--suite", "quick", "--policies", policies.format(tmp=tmp_path), "--out", str(out)], capsys)
+    assert code == 2
+    assert message in err and err.startswith("error:")
+    assert _no_outputs(out)
+
+
+MALFORMED = {
+    "yaml": ("suite: x\nversion: 1\nscenarios: [\n", "not valid YAML"),
+    "missing": ("suite: x\nversion: 1\nseeds: {public: [0]}\n", "missing required key 'scenarios'"),
+    "class": ("suite: x\nversion: 1\nscenarios: [{name: a, road_classes: Z, speed: 20, segment_length: 10}]\n"
+              "seeds: {public: [0]}\n", "ISO 8608 letters"),
+    "speed": ("suite: x\nversion: 1\nscenarios: [{name: a, road_classes: C, speed: -3, segment_length: 10}]\n"
+              "seeds: {public: [0]}\n", "speed [m/s] must be > 0"),
+    "key": ("suite: x\nversion: 1\nscenarios: [{name: a, road_classes: C, speed: 3, segment_length: 10, wheels: 3}]\n"
+            "seeds: {public: [0]}\n", "unknown key"),
+    "seeds": ("suite: x\nversion: 1\nscenarios: [{name: a, road_classes: C, speed: 3, segment_length: 10}]\n"
+              "seeds: {public: [0], held_out: [0]}\n", "overlap"),
+    "version": ("suite: x\nversion: one\nscenarios: []\nseeds: {public: [0]}\n", "'version' must be an int"),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("case", sorted(MALFORMED))
+def test_malformed_suite_gives_clear_error_and_no_files(tmp_path: Path, capsys, case: str) -> None:
+    text, message = MALFORMED[case]
+    suite = tmp_path / "bad.yaml"
+    suite.write_text(text)
+    out = tmp_path / "lb"
+    code, err = _run(["--suite", str(suite), "--out", str(out)], capsys)
+    assert code == 2
+    assert message in err and str(suite) in err
+    assert _no_outputs(out)
+
+
+def test_unknown_suite(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "lb"
+    code, err = _run(["--suite", "quik", "--out", str(out)], capsys)
+    assert code == 2 and "unknown suite 'quik'" in err and "quick" in err
+    assert _no_outputs(out)
+    with pytest.raises(SuiteError, match="cannot read"):
+        load_suite(tmp_path / "absent.yaml")
+
+
+def test_failure_while_running_leaves_previous_files(tmp_path: Path, tiny_suite: Path, capsys, monkeypatch) -> None:
+    """An error mid-run writes nothing: an earlier leaderboard in DIR stays intact."""
+    out = tmp_path / "lb"
+    assert _run(["--suite", str(tiny_suite), "--policies", "skyhook", "--out", str(out)], capsys)[0] == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+
+    from baselines import evaluate
+
+    def boom(*args, **kwargs):
+        raise FloatingPointError("simulated blow-up")
+
+    monkeypatch.setattr(evaluate, "run_episode", boom)
+    code, err = _run(["--suite", str(tiny_suite), "--policies", "lqr", "--out", str(out)], capsys)
+    assert code == 1 and "simulated blow-up" in err and "no files written" in err
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+def test_out_must_be_a_directory(tmp_path: Path, capsys) -> None:
+    f = tmp_path / "file"
+    f.write_text("x")
+    code, err = _run(["--suite", "quick", "--out", str(f)], capsys)
+    assert code == 2 and "not a directory" in err

@@ -1,0 +1,119 @@
+"""Training CLI: a small PPO model is trained, saved with its statistics, loaded and scored."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from baselines import train
+from baselines.evaluate import compatibility
+from baselines.leaderboard import main as leaderboard
+from baselines.policies import LearnedPolicy, make_policy
+from baselines.suites import load_suite
+
+SMALL_PPO = """\
+HalfCarRoad-v0:
+  n_envs: 2
+  policy: 'MlpPolicy'
+  normalize: "{'norm_obs': True, 'norm_reward': True}"
+  n_steps: 64
+  batch_size: 64
+  n_epochs: 2
+  learning_rate: !!float 3e-4
+  policy_kwargs: "dict(log_std_init=-1.5, net_arch=dict(pi=[16], vf=[16]))"
+"""
+
+TINY = """\
+suite: tiny
+version: 1
+defaults: {segment_length: 40.0, observation: sensors}
+scenarios:
+  - {name: C-20, road_classes: C, speed: 20.0, actuator: active}
+  - {name: C-20-semi, road_classes: C, speed: 20.0, actuator: semi_active}
+seeds: {public: [0, 1]}
+"""
+
+
+@pytest.fixture(scope="module")
+def ppo_dir(tmp_path_factory) -> Path:
+    d = tmp_path_factory.mktemp("ppo")
+    hp = d / "hp.yml"
+    hp.write_text(SMALL_PPO)
+    code = train.main(["--algo", "ppo", "--timesteps", "256", "--seed", "1", "--out", str(d / "run"),
+                       "--hyperparams", str(hp), "--no-progress",
+                       "--env-kwargs", "road_classes=C", "segment_length=30.0"])  # fmt: skip
+    assert code == 0
+    return d / "run"
+
+
+def test_training_saves_model_statistics_and_config(ppo_dir: Path) -> None:
+    for name in ("model.zip", "vecnormalize.pkl", "config.json"):
+        assert (ppo_dir / name).stat().st_size > 0
+    cfg = json.loads((ppo_dir / "config.json").read_text())
+    assert cfg["algo"] == "ppo" and cfg["timesteps"] == 256 and cfg["seed"] == 1
+    assert cfg["env_kwargs"] == {"road_classes": "C", "segment_length": 30.0}
+    assert cfg["versions"]["halfcar_env"]
+    assert not list(ppo_dir.glob(".train-*"))  # no temporaries left behind
+
+
+def test_learned_policy_uses_saved_normalisation(ppo_dir: Path) -> None:
+    pol = make_policy(f"ppo:{ppo_dir}")
+    assert isinstance(pol, LearnedPolicy) and pol.obs_rms is not None
+    mean, var, clip, eps = pol.obs_rms
+    assert mean.shape == (11,) and np.all(var > 0)  # 256 steps of sensor statistics
+    x = mean + np.sqrt(var + eps)  # one standard deviation above the mean -> 1
+    np.testing.assert_allclose(pol.normalise(x), 1.0, rtol=1e-5)
+    a = pol.act(np.zeros(11, np.float32), {})
+    assert a.shape == (2,) and a.dtype == np.float32 and np.all(np.abs(a) <= 1)
+
+
+def test_small_ppo_model_is_scored(ppo_dir: Path, tmp_path: Path) -> None:
+    suite = tmp_path / "tiny.yaml"
+    suite.write_text(TINY)
+    out = tmp_path / "lb"
+    code = leaderboard(["--suite", str(suite), "--policies", f"passive,skyhook,ppo:{ppo_dir}", "--out", str(out),
+                        "--no-progress", "--no-plots"])  # fmt: skip
+    assert code == 0
+    rows = {r["policy"]: r for r in csv.DictReader((out / "leaderboard.csv").open())}
+    ppo = rows[f"ppo:{ppo_dir}"]
+    # trained on the active actuator: it drives the active scenario only
+    assert ppo["n_episodes"] == "2" and rows["skyhook"]["n_episodes"] == "4"
+    assert math.isfinite(float(ppo["score"])) and float(ppo["seat_acc_rms"]) > 0
+    assert "C-20-semi" in (out / "leaderboard.md").read_text().split("Not run")[1]
+
+
+def test_learned_policy_compatibility(ppo_dir: Path) -> None:
+    pol = make_policy(f"ppo:{ppo_dir}")
+    sc = {s.name: s for s in load_suite("standard").scenarios}
+    assert compatibility(pol, sc["C-20-active"]) is None
+    assert "actuator" in compatibility(pol, sc["C-20-semi"])
+
+
+def test_hyperparameter_files_parse() -> None:
+    for algo in train.ALGOS:
+        hp, path = train.load_hyperparams(algo)
+        assert Path(path).name == f"{algo}.yml" and "policy" in hp
+        kwargs = train._algo_kwargs(algo, hp, 2)
+        assert isinstance(kwargs.get("policy_kwargs", {}), dict)
+    assert train._safe_literal("dict(a=1, b=dict(c=[1, -2]))") == {"a": 1, "b": {"c": [1, -2]}}
+    with pytest.raises(ValueError, match="unsupported"):
+        train._safe_literal("__import__('os').system('true')")
+
+
+def test_env_kwargs_parsing() -> None:
+    kw = train.parse_env_kwargs(["actuator=semi_active", "speed=20", "preview_distance=2.5", "road_classes=ABC"])
+    assert kw == {"actuator": "semi_active", "speed": 20, "preview_distance": 2.5, "road_classes": "ABC"}
+    with pytest.raises(ValueError, match="key=value"):
+        train.parse_env_kwargs(["speed"])
+
+
+def test_train_cli_rejects_bad_input(tmp_path: Path, capsys) -> None:
+    assert train.main(["--algo", "ppo", "--out", str(tmp_path), "--hyperparams", str(tmp_path / "no.yml")]) == 2
+    assert "cannot read hyperparameter file" in capsys.readouterr().err
+    assert train.main(["--algo", "ppo", "--out", str(tmp_path), "--timesteps", "0"]) == 2
+    assert "--timesteps" in capsys.readouterr().err
