@@ -13,22 +13,21 @@ Paper: Fossati & Miguel, section 2; interpretations in NOTES.md items 4, 5, 8.
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import math
 import os
-import tempfile
 import threading
 from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import scipy.fft
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
+
+from .io import atomic_write_text
 
 __all__ = [
     "DEFAULT_BAND", "ISO8608_LIMITS", "N0", "ROAD_CLASSES", "WAVINESS", "Road", "RoadInputs",
@@ -547,23 +546,9 @@ class Road:
                 raise ValueError(f"n_points must be None or an int >= 2, got {n_points!r}")
             x = np.linspace(0.0, self.length, int(n_points))
             y = self.height(x)
-        target = Path(path)
         body = "".join(f"{xi:.17g},{yi:.17g}\n" for xi, yi in zip(x.tolist(), y.tolist()))
-        # Temp file in the same directory, then os.replace: readers never see a
-        # half-written road, even if this process dies mid-write.
-        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "w", newline="", encoding="utf-8") as f:
-                f.write("distance [m],height [m]\n")
-                f.write(body)
-                f.flush()
-                os.fsync(f.fileno())
-            os.chmod(tmp, 0o644)  # mkstemp creates 0600; a road file is not secret
-            os.replace(tmp, target)
-        except BaseException:
-            with contextlib.suppress(FileNotFoundError):
-                os.unlink(tmp)
-            raise
+        # readers never see a half-written road, even if this process dies mid-write
+        atomic_write_text(path, "distance [m],height [m]\n" + body)
 
 
 # ----------------------------------------------------------------- CSV / validation
