@@ -71,14 +71,16 @@ def dask_client(
     processes: bool = True,
     threads_per_worker: int = 1,
     silence_logs: int = logging.ERROR,
+    timeout: float = WORKER_WAIT_SECONDS,
 ) -> Iterator[Client | None]:
     """A Dask client for the duration of a ``with`` block, or None for in-process.
 
     ``workers=N`` starts a ``LocalCluster`` of N workers (separate processes by
     default, ``threads_per_worker`` threads each, no dashboard) and shuts it down on
     exit. ``scheduler=ADDRESS`` connects to a running scheduler and waits up to
-    :data:`WORKER_WAIT_SECONDS` for a worker; the cluster is left running on exit.
-    Passing neither yields None (and imports nothing). Passing both is an error.
+    ``timeout`` seconds (default :data:`WORKER_WAIT_SECONDS`) for a worker; that
+    cluster is left running on exit. Passing neither yields None (and imports
+    nothing). Passing both is an error.
 
     With process workers the numba kernels of each worker are limited to
     ``cpu_count // N`` threads, so N workers on one machine do not oversubscribe it.
@@ -110,7 +112,7 @@ def dask_client(
         try:
             client = distributed.Client(cluster)
             try:
-                client.wait_for_workers(workers, timeout=WORKER_WAIT_SECONDS)
+                client.wait_for_workers(workers, timeout=timeout)
                 yield client
             finally:
                 client.close()
@@ -119,15 +121,15 @@ def dask_client(
         return
     assert scheduler is not None
     try:
-        client = distributed.Client(scheduler, timeout=WORKER_WAIT_SECONDS)
+        client = distributed.Client(scheduler, timeout=timeout)
     except (OSError, TimeoutError) as exc:
         raise DistributedError(f"cannot connect to the Dask scheduler at {scheduler!r}: {exc}") from None
     try:
         try:
-            client.wait_for_workers(1, timeout=WORKER_WAIT_SECONDS)
+            client.wait_for_workers(1, timeout=timeout)
         except TimeoutError:
             raise DistributedError(
-                f"the Dask scheduler at {scheduler!r} has no workers after {WORKER_WAIT_SECONDS:g} s; "
+                f"the Dask scheduler at {scheduler!r} has no workers after {timeout:g} s; "
                 f"start some with `dask worker {scheduler}`"
             ) from None
         yield client

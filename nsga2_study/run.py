@@ -252,7 +252,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--generations", type=_int_at_least(1, "--generations"), metavar="G",
                    help="generations (default 3000; --quick: 60)")
     seeds = p.add_mutually_exclusive_group()
-    seeds.add_argument("--seed", type=_int_at_least(0, "--seed"), default=1, help="NSGA-II seed (default 1)")
+    # default None, not 1: argparse's conflict check compares with the default by
+    # identity, so an explicit "--seed 1" would otherwise slip past --seeds
+    seeds.add_argument("--seed", type=_int_at_least(0, "--seed"), default=None, help="NSGA-II seed (default 1)")
     seeds.add_argument("--seeds", type=_seed_list, metavar="S1,S2,...",
                        help="independent seeds, each in DIR/seed-S; summary with a 95%% CI of the hypervolume")
     p.add_argument("--quick", action="store_true",
@@ -286,7 +288,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     settings_kw = {
         "pop_size": args.pop_size or (QUICK["pop_size"] if quick else 200),
         "generations": args.generations or (QUICK["generations"] if quick else 3000),
-        "seed": args.seed,
+        "seed": 1 if args.seed is None else args.seed,
         "road_classes": args.road_classes,
         "segment_length": args.segment_length,
         "road_seed": args.road_seed,

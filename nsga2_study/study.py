@@ -95,7 +95,7 @@ class GenerationRecorder(Callback):
         self.indicator = HV(ref_point=np.full(3, HV_REFERENCE))
         self.archive = np.empty((0, 3))  # normalised objectives, non-dominated
         self.rows: list[tuple[Any, ...]] = []
-        self.seconds = 0.0  # time spent here (benchmark split), not pickled meaningfully
+        self.seconds = 0.0  # time spent here this session (benchmark split)
 
     def notify(self, algorithm: Any) -> None:
         import moocore  # pymoo's own hypervolume backend; dominance filter for the archive
@@ -155,6 +155,7 @@ class StudyRun:
     ) -> StudyRun:  # fmt: skip
         """Continue an unpickled algorithm; the client is attached again."""
         algorithm.problem.attach(client, n_chunks)
+        algorithm.callback.seconds = 0.0  # timings are per session
         return cls(settings, algorithm, start_generation=generation)
 
     @property
