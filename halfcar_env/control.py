@@ -1,0 +1,822 @@
+"""Control-interval driver: N half cars, each on its own road, under actuator commands.
+
+Physics side of the Gymnasium environment (no gymnasium import), in the style of
+Gymnasium's ``envs/phys2d/cartpole.py``: compiled pure functions over explicit
+arrays, plus :class:`LaneBatch`, a thin container owning those arrays so the single
+env and the native vector env share one code path (and so step for step the same
+numbers).
+
+One *control step* advances every lane by ``n_sub`` Newmark substeps of ``dt``
+through :func:`halfcar_env.newmark._lane_step`, the one Newmark update of the
+package (no second copy of the dynamics), holding the commanded action:
+
+* **active**: forces ``u_f, u_r`` [N] between body and wheels; a positive force
+  extends the suspension and enters eq. (9) as ``u e_front`` / ``u e_rear``
+  (model.py). A first-order lag ``F_{k+1} = F_cmd + (F_k - F_cmd) exp(-dt/lag)``
+  models the actuator bandwidth (lag 0: the force follows the command at once).
+* **semi-active**: the front/rear damper coefficients ``c_f, c_r`` [N s/m] replace
+  the passive dampers, clipped to ``[c_min, c_max]`` (a linear damper with c >= 0
+  only dissipates). The same lag acts on the coefficient. Changing C changes
+  ``K_hat = K + a1 C + a0 M``; since only two rank-one terms change,
+  ``K_hat(c) = K_hat0 + a1 (dc_f e_f e_f^T + dc_r e_r e_r^T)`` and its inverse is a
+  rank-2 Woodbury update of the passive ``K_hat0^-1`` (exact, ~100 flops, branch
+  free, so it vectorises like the step itself). It is recomputed at the first
+  substep of every interval, and at every substep when the lag is positive.
+* ``actuator_delay`` [control steps]: the command applied is the action of that many
+  steps earlier (a ring buffer per lane); before it arrives the actuator holds its
+  reset command (0 N; the passive damping, clipped, when semi-active).
+
+Road storage. Each lane reads its road inputs from a float32 table row of shape
+(n_samples, 4) = ``[z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt]`` per substep; the tire forcing
+of eq. (13), ``k_t z_R + c_t dz_R/dt``, is formed in float64 inside the kernel. At the
+paper's road (12 296 samples) that is 197 kB per lane, **201 MB for 1024 envs**
+(float64 would double it; a node-level Hermite road would cost 326 kB per lane).
+float32 keeps 7 significant digits: the height error is < 1e-9 m, far below the
+mm-scale responses. Lanes on the same fixed road share one row.
+
+Per interval the driver accumulates the means of seat acceleration^2, front/rear
+tire deflection^2 (the signals of eqs. 22-24), actuator power and effort, and
+counts suspension-travel-limit hits and tire lift-offs (static + dynamic tire force
+< 0; static loads from :attr:`VehicleParams.static_wheel_loads`). The observation
+and the reward terms are produced in the same compiled call.
+
+Lanes live in blocks of :data:`newmark.LANES` (= 16) in a flat per-block buffer
+whose first 40 rows are newmark's layout; the rows below extend it. The block loop
+is a ``prange`` (both cores for large N); N <= 64 uses a serial build of the same
+code, because waking the thread pool costs more than a few blocks of work.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Final
+
+import numba as nb
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import newmark
+from .newmark import LANES, ROW_DAMP, ROW_KINV, ROWS, _lane_step
+from .params import VehicleParams
+from .road import Road
+from .simulate import equilibrium_state, lane_coefficients
+
+__all__ = [
+    "ACTUATORS",
+    "FULL_STATE_NAMES",
+    "OBSERVATIONS",
+    "OBS_BOUND",
+    "OUT",
+    "REWARD_SCALES",
+    "SENSOR_NAMES",
+    "SENSOR_SCALES",
+    "SENSOR_UNITS",
+    "LaneBatch",
+    "kernel_constants",
+    "observation_layout",
+    "reward_terms",
+    "sample_road",
+]
+
+_FASTMATH = newmark._FASTMATH
+
+ACTUATORS: Final[tuple[str, ...]] = ("active", "semi_active")
+OBSERVATIONS: Final[tuple[str, ...]] = ("sensors", "full_state")
+
+# ------------------------------------------------------------------ block rows
+# newmark's rows 0..39 (state, K_hat^-1, dampers, forces, sums), then ours.
+R_CMD: Final[int] = ROWS  # 2: delayed command of this interval ([N] or [N s/m])
+R_ACT: Final[int] = ROWS + 2  # 2: applied force / damping (the lag filter's state)
+R_K0: Final[int] = ROWS + 4  # 15: passive K_hat^-1, base of the semi-active update
+R_C0: Final[int] = R_K0 + 15  # 2: passive c_f, c_r
+R_ROAD: Final[int] = R_C0 + 2  # 4: current z_Rf, zd_Rf, z_Rr, zd_Rr
+R_ACC: Final[int] = R_ROAD + 4  # 7: interval sums (see _ACC_*)
+R_EP: Final[int] = R_ACC + 7  # 2: episode counts (travel-limit hits, lift-offs)
+CROWS: Final[int] = R_EP + 2
+_N_ACC = 7  # acc^2, e_f^2, e_r^2, power, effort, hits, lift-offs
+
+# Columns of a lane's integer bookkeeping row.
+L_ROAD, L_K, L_NLEN = 0, 1, 2
+_N_LANE_INTS = 3
+
+# ------------------------------------------------------------------ outputs
+#: Columns of the per-lane output row of :meth:`LaneBatch.step` (float64).
+OUT: Final[dict[str, int | slice]] = {
+    "reward": 0,
+    "r_seat_acc": 1,
+    "r_tire_front": 2,
+    "r_tire_rear": 3,
+    "r_effort": 4,
+    "mean_acc2": 5,  # [m^2/s^4] interval mean of the seat acceleration^2
+    "mean_tire_front2": 6,  # [m^2]
+    "mean_tire_rear2": 7,  # [m^2]
+    "mean_power": 8,  # [W] mean mechanical power the actuators put into the car
+    "hits": 9,  # travel-limit hits in this interval (samples x suspensions)
+    "liftoffs": 10,  # tire lift-offs in this interval (samples x tires)
+    "episode_hits": 11,
+    "episode_liftoffs": 12,
+    "force": slice(13, 15),  # [N] applied actuator / controlled-damper forces, end of interval
+    "damping": slice(15, 17),  # [N s/m] applied damping (semi-active), else 0
+    "state": slice(17, 27),  # z [m, m, rad, m, m], dz/dt
+    "t": 27,  # [s] time at the end of the interval
+    "truncated": 28,  # 1.0: fewer than n_sub road samples remain
+    "terminated": 29,  # 1.0: terminate_on_limit and a hit or lift-off this interval
+}
+N_OUT: Final[int] = 30
+
+# ------------------------------------------------------------------ observations
+#: Sensor observation entries (``observation="sensors"``), in order.
+SENSOR_NAMES: Final[tuple[str, ...]] = (
+    "seat_acc",
+    "body_acc_front",
+    "body_acc_rear",
+    "deflection_front",
+    "deflection_rear",
+    "deflection_rate_front",
+    "deflection_rate_rear",
+    "body_velocity_front",
+    "body_velocity_rear",
+    "wheel_acc_front",
+    "wheel_acc_rear",
+)
+SENSOR_UNITS: Final[tuple[str, ...]] = (
+    "m/s^2", "m/s^2", "m/s^2", "m", "m", "m/s", "m/s", "m/s", "m/s", "m/s^2", "m/s^2",
+)  # fmt: skip
+#: Divisors making each sensor O(1) on the paper's road (RMS of the passive centre
+#: design: seat 0.7 m/s^2, deflections 5-7 mm, rates 0.09 m/s, wheels 7 m/s^2).
+SENSOR_SCALES: Final[tuple[float, ...]] = (1.0, 1.0, 1.0, 0.01, 0.01, 0.1, 0.1, 0.1, 0.1, 10.0, 10.0)
+#: Divisor of the preview heights in the sensor observation [m].
+PREVIEW_SCALE: Final[float] = 0.01
+#: ``observation="full_state"`` entries before the preview (SI units, unscaled).
+FULL_STATE_NAMES: Final[tuple[str, ...]] = (
+    "z_c", "z_s", "theta_s", "z_tf", "z_tr", "dz_c", "dz_s", "dtheta_s", "dz_tf", "dz_tr",
+    "z_Rf", "dz_Rf", "z_Rr", "dz_Rr",
+)  # fmt: skip
+FULL_STATE_UNITS: Final[tuple[str, ...]] = (
+    "m", "m", "rad", "m", "m", "m/s", "m/s", "rad/s", "m/s", "m/s", "m", "m/s", "m", "m/s",
+)  # fmt: skip
+#: Observations are clipped to +-OBS_BOUND (a finite Box; reached only by a runaway).
+OBS_BOUND: Final[float] = 1.0e3
+
+#: Normalisers of the reward terms: seat acceleration [m/s^2], tire deflections [m].
+REWARD_SCALES: Final[dict[str, float]] = {"seat_acc": 1.0, "tire_front": 0.005, "tire_rear": 0.005}
+
+# ------------------------------------------------------------------ constants
+# Layout of the float64 constant vector the kernels read once into locals.
+_C_VEH = 0  # 10: newmark.vehicle_constants order
+_C_NM = 10  # 8: a0..a7
+(_C_KTF, _C_KTR, _C_LF, _C_LR, _C_NSUB, _C_SEMI, _C_ETA, _C_FMAX, _C_CMIN, _C_CMAX, _C_LIM,
+ _C_FULL, _C_NPREV, _C_DPREV, _C_TERM, _C_WACC, _C_WF, _C_WR, _C_WU, _C_DT) = range(18, 38)  # fmt: skip
+N_CONST: Final[int] = 38
+
+
+def kernel_constants(
+    params: VehicleParams,
+    *,
+    dt: float,
+    n_sub: int,
+    actuator: str,
+    max_force: float,
+    c_min: float,
+    c_max: float,
+    actuator_lag: float,
+    travel_limit: float,
+    observation: str,
+    preview_distance: float,
+    preview_points: int,
+    terminate_on_limit: bool,
+    weights: Sequence[float],
+) -> NDArray[np.float64]:
+    """The constant vector of the control kernels (validated by the caller).
+
+    ``weights`` = (seat_acc, tire_front, tire_rear, effort) reward weights.
+    """
+    c = np.zeros(N_CONST)
+    c[_C_VEH:_C_VEH + 10] = newmark.vehicle_constants(params)
+    c[_C_NM:_C_NM + 8] = newmark.newmark_constants(dt)
+    c[_C_KTF], c[_C_KTR] = params.k_tf, params.k_tr
+    c[_C_LF], c[_C_LR] = params.static_wheel_loads
+    c[_C_NSUB] = n_sub
+    c[_C_SEMI] = 1.0 if actuator == "semi_active" else 0.0
+    # exp(-dt/lag) of the first-order lag; 0 makes the update F = F_cmd exactly.
+    c[_C_ETA] = math.exp(-dt / actuator_lag) if actuator_lag > 0.0 else 0.0
+    c[_C_FMAX], c[_C_CMIN], c[_C_CMAX] = max_force, c_min, c_max
+    c[_C_LIM] = travel_limit
+    c[_C_FULL] = 1.0 if observation == "full_state" else 0.0
+    c[_C_NPREV] = preview_points if preview_distance > 0.0 else 0
+    c[_C_DPREV] = preview_distance
+    c[_C_TERM] = 1.0 if terminate_on_limit else 0.0
+    c[_C_WACC:_C_WU + 1] = weights
+    c[_C_DT] = dt
+    return c
+
+
+def observation_layout(observation: str, n_preview: int) -> tuple[tuple[str, ...], NDArray[np.float64]]:
+    """Names and scales (obs = physical / scale) of every observation entry."""
+    if observation == "sensors":
+        names = SENSOR_NAMES
+        scales = list(SENSOR_SCALES)
+        pscale = PREVIEW_SCALE
+    else:
+        names = FULL_STATE_NAMES
+        scales = [1.0] * len(FULL_STATE_NAMES)
+        pscale = 1.0
+    names = names + tuple(f"preview_{j + 1}" for j in range(n_preview))
+    return names, np.array(scales + [pscale] * n_preview)
+
+
+def reward_terms(
+    mean_acc2: ArrayLike, mean_tire_front2: ArrayLike, mean_tire_rear2: ArrayLike,
+    mean_effort: ArrayLike, weights: Sequence[float], max_force: float,
+) -> NDArray[np.float64]:  # fmt: skip
+    """The four weighted reward terms (all <= 0), stacked on the last axis.
+
+    ``-w (mean acc^2 / (1 m/s^2)^2)``, ``-w (mean defl^2 / (0.005 m)^2)`` front and
+    rear, ``-w mean(u^2) / max_force^2`` (u: the two actuator forces, averaged).
+    The kernel computes exactly this with :func:`_reward`; this is the reference.
+    """
+    w = [float(x) for x in weights]
+    return np.stack(
+        [
+            -w[0] * np.asarray(mean_acc2) / REWARD_SCALES["seat_acc"] ** 2,
+            -w[1] * np.asarray(mean_tire_front2) / REWARD_SCALES["tire_front"] ** 2,
+            -w[2] * np.asarray(mean_tire_rear2) / REWARD_SCALES["tire_rear"] ** 2,
+            -w[3] * np.asarray(mean_effort) / max_force**2,
+        ],
+        axis=-1,
+    )
+
+
+# ------------------------------------------------------------------ road sampling
+
+
+@nb.njit(cache=True)
+def _sample_kernel(xn, yn, sn, speed, dt, wheelbase, out):  # pragma: no cover - compiled
+    """Road inputs under both wheels at t_k = k dt into out (n, 4).
+
+    The same arithmetic, in the same order, as ``Road.evaluate`` (so the samples are
+    bit for bit those of ``Road.sample``), with a moving node index instead of a
+    binary search because the sample distances increase.
+    """
+    m = xn.shape[0]
+    for wheel in range(2):
+        shift = 0.0 if wheel == 0 else wheelbase  # eq. (20): the rear lags by wb / v
+        col = 2 * wheel
+        i = 0
+        for k in range(out.shape[0]):
+            x = speed * (k * dt) - shift  # Road.sample: t = arange(n) * dt; x = v t
+            while i + 1 < m and xn[i + 1] <= x:
+                i += 1
+            j = min(i, m - 2)
+            h = xn[j + 1] - xn[j]
+            t = (x - xn[j]) / h
+            t = min(max(t, 0.0), 1.0)  # x < 0 -> y_0, x > L -> y_L (flat lead-in / run-out)
+            t2 = t * t
+            t3 = t2 * t
+            y0, y1 = yn[j], yn[j + 1]
+            m0, m1 = sn[j], sn[j + 1]
+            # grouped as Road.evaluate groups them: (h00 y0 + h10 h m0) + (h01 y1 + h11 h m1)
+            height = (2.0 * t3 - 3.0 * t2 + 1.0) * y0 + (t3 - 2.0 * t2 + t) * h * m0
+            height += (3.0 * t2 - 2.0 * t3) * y1 + (t3 - t2) * h * m1
+            slope = (6.0 * t2 - 6.0 * t) * (y0 - y1) / h + (3.0 * t2 - 4.0 * t + 1.0) * m0
+            slope += (3.0 * t2 - 2.0 * t) * m1
+            if x < 0.0 or x > xn[m - 1]:
+                slope = 0.0
+            out[k, col] = height
+            out[k, col + 1] = speed * slope  # dz_R/dt = v dy/dx (NOTES item 3)
+
+
+def n_samples(road: Road, speed: float, dt: float) -> int:
+    """Number of time samples of ``road`` at (speed, dt), as ``Road.sample`` counts them."""
+    return math.floor(road.length / speed / dt + 1e-9) + 1
+
+
+def sample_road(
+    road: Road, speed: float, dt: float, wheelbase: float, out: NDArray[np.floating] | None = None
+) -> NDArray[np.floating]:
+    """Road inputs ``[z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt]`` per sample, shape (n, 4).
+
+    The values of ``road.sample(speed, dt, wheelbase)`` (tested bit for bit in
+    float64), written straight into ``out`` (float32 for the control table) without
+    filling the road's sample cache, ~20x faster than the numpy path.
+    """
+    n = n_samples(road, speed, dt)
+    if out is None:
+        out = np.empty((n, 4), dtype=np.float32)
+    elif out.shape[0] < n or out.shape[1:] != (4,):
+        raise ValueError(f"out must have shape (>= {n}, 4), got {out.shape}")
+    _sample_kernel(
+        np.asarray(road.x_nodes, dtype=np.float64), np.asarray(road.y_nodes, dtype=np.float64),
+        np.asarray(road.dydx_nodes, dtype=np.float64), float(speed), float(dt), float(wheelbase), out[:n],
+    )  # fmt: skip
+    return out[:n]
+
+
+# ------------------------------------------------------------------ compiled lane parts
+
+
+@nb.njit(inline="always", fastmath=_FASTMATH)
+def _woodbury(B, d, a, b, a1):  # pragma: no cover - compiled
+    """K_hat^-1 of lane d for its current c_f, c_r: rank-2 update of the passive one.
+
+    K_hat(c) = K_hat0 + U D U^T, U = [e_f, e_r], D = a1 diag(c_f - c0_f, c_r - c0_r);
+    K_hat^-1 = K0^-1 - Y Z Y^T with Y = K0^-1 U, G = U^T Y and Z = (I + D G)^-1 D
+    (symmetric 2x2). det(I + D G) = det K_hat / det K_hat0 > 0 for c >= 0.
+    """
+    W = LANES
+    K = R_K0 * W + d
+    k00, k01, k02, k03, k04 = B[K], B[K + W], B[K + 2 * W], B[K + 3 * W], B[K + 4 * W]
+    k11, k12, k13, k14 = B[K + 5 * W], B[K + 6 * W], B[K + 7 * W], B[K + 8 * W]
+    k22, k23, k24 = B[K + 9 * W], B[K + 10 * W], B[K + 11 * W]
+    k33, k34, k44 = B[K + 12 * W], B[K + 13 * W], B[K + 14 * W]
+    df = a1 * (B[(ROW_DAMP + 1) * W + d] - B[R_C0 * W + d])
+    dr = a1 * (B[(ROW_DAMP + 2) * W + d] - B[(R_C0 + 1) * W + d])
+    # Y = K0^-1 e_f, K0^-1 e_r with e_f = [0, 1, -a, -1, 0], e_r = [0, 1, b, 0, -1]
+    f0 = k01 - a * k02 - k03
+    f1 = k11 - a * k12 - k13
+    f2 = k12 - a * k22 - k23
+    f3 = k13 - a * k23 - k33
+    f4 = k14 - a * k24 - k34
+    r0 = k01 + b * k02 - k04
+    r1 = k11 + b * k12 - k14
+    r2 = k12 + b * k22 - k24
+    r3 = k13 + b * k23 - k34
+    r4 = k14 + b * k24 - k44
+    g_ff = f1 - a * f2 - f3
+    g_fr = r1 - a * r2 - r3
+    g_rr = r1 + b * r2 - r4
+    det = (1.0 + df * g_ff) * (1.0 + dr * g_rr) - df * dr * g_fr * g_fr
+    inv = 1.0 / det
+    z_ff = df * (1.0 + dr * g_rr) * inv
+    z_fr = -df * dr * g_fr * inv
+    z_rr = dr * (1.0 + df * g_ff) * inv
+    # (Y Z)_i = [f_i z_ff + r_i z_fr, f_i z_fr + r_i z_rr]; K_ij -= (Y Z)_i . Y_j
+    p0, q0 = f0 * z_ff + r0 * z_fr, f0 * z_fr + r0 * z_rr
+    p1, q1 = f1 * z_ff + r1 * z_fr, f1 * z_fr + r1 * z_rr
+    p2, q2 = f2 * z_ff + r2 * z_fr, f2 * z_fr + r2 * z_rr
+    p3, q3 = f3 * z_ff + r3 * z_fr, f3 * z_fr + r3 * z_rr
+    p4, q4 = f4 * z_ff + r4 * z_fr, f4 * z_fr + r4 * z_rr
+    O = ROW_KINV * W + d
+    B[O] = k00 - (p0 * f0 + q0 * r0)
+    B[O + W] = k01 - (p0 * f1 + q0 * r1)
+    B[O + 2 * W] = k02 - (p0 * f2 + q0 * r2)
+    B[O + 3 * W] = k03 - (p0 * f3 + q0 * r3)
+    B[O + 4 * W] = k04 - (p0 * f4 + q0 * r4)
+    B[O + 5 * W] = k11 - (p1 * f1 + q1 * r1)
+    B[O + 6 * W] = k12 - (p1 * f2 + q1 * r2)
+    B[O + 7 * W] = k13 - (p1 * f3 + q1 * r3)
+    B[O + 8 * W] = k14 - (p1 * f4 + q1 * r4)
+    B[O + 9 * W] = k22 - (p2 * f2 + q2 * r2)
+    B[O + 10 * W] = k23 - (p2 * f3 + q2 * r3)
+    B[O + 11 * W] = k24 - (p2 * f4 + q2 * r4)
+    B[O + 12 * W] = k33 - (p3 * f3 + q3 * r3)
+    B[O + 13 * W] = k34 - (p3 * f4 + q3 * r4)
+    B[O + 14 * W] = k44 - (p4 * f4 + q4 * r4)
+
+
+@nb.njit(inline="always", fastmath=_FASTMATH)
+def _accumulate(B, d, veh, kt, u_f, u_r, lim):  # pragma: no cover - compiled
+    """Add the post-substep sample of lane d to the interval sums."""
+    W = LANES
+    a, b = veh[7], veh[8]
+    c_tf, c_tr = veh[5], veh[6]
+    k_tf, k_tr, load_f, load_r = kt
+    x_s, x_t, x_f, x_r = B[1 * W + d], B[2 * W + d], B[3 * W + d], B[4 * W + d]
+    v_s, v_t, v_f, v_r = B[6 * W + d], B[7 * W + d], B[8 * W + d], B[9 * W + d]
+    acc = B[10 * W + d]
+    z_f, zd_f = B[R_ROAD * W + d], B[(R_ROAD + 1) * W + d]
+    z_r, zd_r = B[(R_ROAD + 2) * W + d], B[(R_ROAD + 3) * W + d]
+    e_f = x_f - z_f  # tire deflections: the signals of eqs. (23)-(24)
+    e_r = x_r - z_r
+    rate_f = v_s - a * v_t - v_f
+    rate_r = v_s + b * v_t - v_r
+    defl_f = x_s - a * x_t - x_f
+    defl_r = x_s + b * x_t - x_r
+    tire_f = load_f + k_tf * (z_f - x_f) + c_tf * (zd_f - v_f)  # total tire force
+    tire_r = load_r + k_tr * (z_r - x_r) + c_tr * (zd_r - v_r)
+    A = R_ACC * W + d
+    B[A] += acc * acc
+    B[A + W] += e_f * e_f
+    B[A + 2 * W] += e_r * e_r
+    B[A + 3 * W] += u_f * rate_f + u_r * rate_r
+    B[A + 4 * W] += 0.5 * (u_f * u_f + u_r * u_r)
+    B[A + 5 * W] += (1.0 if abs(defl_f) > lim else 0.0) + (1.0 if abs(defl_r) > lim else 0.0)
+    B[A + 6 * W] += (1.0 if tire_f < 0.0 else 0.0) + (1.0 if tire_r < 0.0 else 0.0)
+
+
+@nb.njit(inline="always")
+def _reward(m_acc2, m_ef2, m_er2, m_eff, w_acc, w_f, w_r, w_u, fmax):  # pragma: no cover
+    """Weighted reward terms; the compiled twin of :func:`reward_terms`."""
+    r_acc = -w_acc * m_acc2 / (1.0 * 1.0)
+    r_f = -w_f * m_ef2 / (0.005 * 0.005)
+    r_r = -w_r * m_er2 / (0.005 * 0.005)
+    r_u = -w_u * m_eff / (fmax * fmax)
+    return r_acc, r_f, r_r, r_u
+
+
+@nb.njit(inline="always")
+def _clip_obs(x):  # pragma: no cover - compiled
+    return min(max(x, -OBS_BOUND), OBS_BOUND)
+
+
+@nb.njit
+def _write_obs(B, d, c, table, row, k, n_len, vdt, obs, i):  # pragma: no cover - compiled
+    """Observation of lane d (global lane i) at sample k into obs[i]."""
+    W = LANES
+    a, b = c[_C_VEH + 7], c[_C_VEH + 8]
+    acc_c, acc_s, acc_t = B[10 * W + d], B[11 * W + d], B[12 * W + d]
+    acc_f, acc_r = B[13 * W + d], B[14 * W + d]
+    x_s, x_t, x_f, x_r = B[1 * W + d], B[2 * W + d], B[3 * W + d], B[4 * W + d]
+    v_s, v_t, v_f, v_r = B[6 * W + d], B[7 * W + d], B[8 * W + d], B[9 * W + d]
+    if c[_C_FULL] > 0.0:
+        for j in range(10):
+            obs[i, j] = _clip_obs(B[j * W + d])
+        for j in range(4):
+            obs[i, 10 + j] = _clip_obs(B[(R_ROAD + j) * W + d])
+        n0 = 14
+        pscale = 1.0
+    else:
+        # sensors / SENSOR_SCALES (the table in the env docstring)
+        obs[i, 0] = _clip_obs(acc_c)
+        obs[i, 1] = _clip_obs(acc_s - a * acc_t)
+        obs[i, 2] = _clip_obs(acc_s + b * acc_t)
+        obs[i, 3] = _clip_obs((x_s - a * x_t - x_f) / 0.01)
+        obs[i, 4] = _clip_obs((x_s + b * x_t - x_r) / 0.01)
+        obs[i, 5] = _clip_obs((v_s - a * v_t - v_f) / 0.1)
+        obs[i, 6] = _clip_obs((v_s + b * v_t - v_r) / 0.1)
+        obs[i, 7] = _clip_obs((v_s - a * v_t) / 0.1)
+        obs[i, 8] = _clip_obs((v_s + b * v_t) / 0.1)
+        obs[i, 9] = _clip_obs(acc_f / 10.0)
+        obs[i, 10] = _clip_obs(acc_r / 10.0)
+        n0 = 11
+        pscale = PREVIEW_SCALE
+    n_prev = int(c[_C_NPREV])
+    if n_prev > 0:
+        z_now = B[R_ROAD * W + d]
+        last = n_len - 1
+        for j in range(n_prev):
+            # distance (j+1) D / P ahead = that many samples of v dt; linear
+            # interpolation of the sampled front-wheel heights, held past the end
+            pos = k + c[_C_DPREV] * (j + 1) / n_prev / vdt
+            i0 = int(math.floor(pos))
+            if i0 >= last:
+                z = table[row, last, 0]
+            else:
+                frac = pos - i0
+                z = (1.0 - frac) * table[row, i0, 0] + frac * table[row, i0 + 1, 0]
+            obs[i, n0 + j] = _clip_obs((z - z_now) / pscale)
+
+
+@nb.njit
+def _block(B, blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, out):  # pragma: no cover
+    """One lane block through one control interval (the body of the prange)."""
+    W = LANES
+    n_lanes = lanes.shape[0]
+    lo = blk * W
+    nv = min(W, n_lanes - lo)
+    veh = (c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9])
+    nm = (c[10], c[11], c[12], c[13], c[14], c[15], c[16], c[17])
+    kt = (c[_C_KTF], c[_C_KTR], c[_C_LF], c[_C_LR])
+    a, b = c[7], c[8]
+    k_tf, k_tr, c_tf, c_tr = c[_C_KTF], c[_C_KTR], c[5], c[6]
+    a1 = c[11]
+    n_sub = int(c[_C_NSUB])
+    semi = c[_C_SEMI] > 0.0
+    eta = c[_C_ETA]
+    fmax, cmin, cmax, lim = c[_C_FMAX], c[_C_CMIN], c[_C_CMAX], c[_C_LIM]
+
+    # Commands: clip to [-1, 1], map, push through the delay line.
+    for d in range(nv):
+        i = lo + d
+        for j in range(2):
+            u = min(max(actions[i, j], -1.0), 1.0)
+            if semi:
+                queue[i, slot_w, j] = cmin + 0.5 * (u + 1.0) * (cmax - cmin)
+            else:
+                queue[i, slot_w, j] = u * fmax
+            B[(R_CMD + j) * W + d] = queue[i, slot_r, j]
+    for r in range(R_ACC, R_ACC + _N_ACC):
+        for d in range(W):
+            B[r * W + d] = 0.0
+
+    # Gather the interval's road inputs of the block at once, lane-major table rows
+    # into a substep-major scratch, so each substep copies 4 contiguous rows into B
+    # and the lane loops below touch B only (which keeps them vectorised).
+    RB = np.zeros(n_sub * 4 * W)
+    for d in range(nv):
+        i = lo + d
+        row = lanes[i, L_ROAD]
+        k0 = lanes[i, L_K]
+        last = lanes[i, L_NLEN] - 1
+        for s in range(n_sub):
+            kk = min(k0 + 1 + s, last)
+            for j in range(4):
+                RB[(s * 4 + j) * W + d] = table[row, kk, j]
+
+    for s in range(n_sub):
+        for j in range(4):
+            for d in range(W):
+                B[(R_ROAD + j) * W + d] = RB[(s * 4 + j) * W + d]
+        if semi:
+            for d in range(W):
+                cf = B[R_CMD * W + d] + (B[R_ACT * W + d] - B[R_CMD * W + d]) * eta
+                cr = B[(R_CMD + 1) * W + d] + (B[(R_ACT + 1) * W + d] - B[(R_CMD + 1) * W + d]) * eta
+                B[R_ACT * W + d] = cf
+                B[(R_ACT + 1) * W + d] = cr
+                B[(ROW_DAMP + 1) * W + d] = cf
+                B[(ROW_DAMP + 2) * W + d] = cr
+            if s == 0 or eta > 0.0:  # the damping changed: new K_hat^-1
+                for d in range(W):
+                    _woodbury(B, d, a, b, a1)
+            for d in range(W):
+                F_tf = k_tf * B[R_ROAD * W + d] + c_tf * B[(R_ROAD + 1) * W + d]  # eq. (13)
+                F_tr = k_tr * B[(R_ROAD + 2) * W + d] + c_tr * B[(R_ROAD + 3) * W + d]
+                _lane_step(B, d, veh, nm, 0.0, 0.0, F_tf, F_tr)
+                # the damper force on the extension, -c * rate, is the "actuator force"
+                cf = B[(ROW_DAMP + 1) * W + d]
+                cr = B[(ROW_DAMP + 2) * W + d]
+                u_f = -cf * (B[6 * W + d] - a * B[7 * W + d] - B[8 * W + d])
+                u_r = -cr * (B[6 * W + d] + b * B[7 * W + d] - B[9 * W + d])
+                _accumulate(B, d, veh, kt, u_f, u_r, lim)
+        else:
+            for d in range(W):
+                u_f = B[R_CMD * W + d] + (B[R_ACT * W + d] - B[R_CMD * W + d]) * eta
+                u_r = B[(R_CMD + 1) * W + d] + (B[(R_ACT + 1) * W + d] - B[(R_CMD + 1) * W + d]) * eta
+                B[R_ACT * W + d] = u_f
+                B[(R_ACT + 1) * W + d] = u_r
+                # u_f e_front + u_r e_rear (model.py) plus the road forcing of eq. (13)
+                F_s = u_f + u_r
+                F_th = b * u_r - a * u_f
+                F_tf = k_tf * B[R_ROAD * W + d] + c_tf * B[(R_ROAD + 1) * W + d] - u_f
+                F_tr = k_tr * B[(R_ROAD + 2) * W + d] + c_tr * B[(R_ROAD + 3) * W + d] - u_r
+                _lane_step(B, d, veh, nm, F_s, F_th, F_tf, F_tr)
+                _accumulate(B, d, veh, kt, u_f, u_r, lim)
+
+    inv = 1.0 / n_sub
+    for d in range(nv):
+        i = lo + d
+        k = lanes[i, L_K] + n_sub
+        lanes[i, L_K] = k
+        n_len = lanes[i, L_NLEN]
+        A = R_ACC * W + d
+        m_acc2 = B[A] * inv
+        m_ef2 = B[A + W] * inv
+        m_er2 = B[A + 2 * W] * inv
+        m_eff = B[A + 4 * W] * inv
+        hits = B[A + 5 * W]
+        lifts = B[A + 6 * W]
+        B[R_EP * W + d] += hits
+        B[(R_EP + 1) * W + d] += lifts
+        r_acc, r_f, r_r, r_u = _reward(m_acc2, m_ef2, m_er2, m_eff, c[_C_WACC], c[_C_WF], c[_C_WR], c[_C_WU], fmax)
+        o = out[i]
+        o[0] = r_acc + r_f + r_r + r_u
+        o[1], o[2], o[3], o[4] = r_acc, r_f, r_r, r_u
+        o[5], o[6], o[7] = m_acc2, m_ef2, m_er2
+        o[8] = B[A + 3 * W] * inv
+        o[9], o[10] = hits, lifts
+        o[11], o[12] = B[R_EP * W + d], B[(R_EP + 1) * W + d]
+        if semi:
+            cf, cr = B[R_ACT * W + d], B[(R_ACT + 1) * W + d]
+            o[13] = -cf * (B[6 * W + d] - a * B[7 * W + d] - B[8 * W + d])
+            o[14] = -cr * (B[6 * W + d] + b * B[7 * W + d] - B[9 * W + d])
+            o[15], o[16] = cf, cr
+        else:
+            o[13], o[14] = B[R_ACT * W + d], B[(R_ACT + 1) * W + d]
+            o[15], o[16] = 0.0, 0.0
+        for j in range(10):
+            o[17 + j] = B[j * W + d]
+        o[27] = k * c[_C_DT]
+        o[28] = 1.0 if k + n_sub > n_len - 1 else 0.0
+        o[29] = 1.0 if (c[_C_TERM] > 0.0 and hits + lifts > 0.0) else 0.0
+        _write_obs(B, d, c, table, lanes[i, L_ROAD], k, n_len, vdt[i], obs, i)
+
+
+@nb.njit(inline="always")
+def _first_bad_action(actions):  # pragma: no cover - compiled
+    for i in range(actions.shape[0]):
+        for j in range(actions.shape[1]):
+            if not math.isfinite(actions[i, j]):
+                return i
+    return -1
+
+
+@nb.njit(parallel=True, cache=True)
+def _interval_parallel(Bs, c, table, lanes, vdt, actions, queue, head, obs, out):  # pragma: no cover
+    bad = _first_bad_action(actions)
+    if bad >= 0:
+        return bad
+    depth = queue.shape[1]
+    slot_w = head % depth
+    slot_r = (head + 1) % depth  # the command written `delay` steps ago
+    for blk in nb.prange(Bs.shape[0]):
+        _block(Bs[blk], blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, out)
+    return -1
+
+
+@nb.njit(cache=True)
+def _interval_serial(Bs, c, table, lanes, vdt, actions, queue, head, obs, out):  # pragma: no cover
+    bad = _first_bad_action(actions)
+    if bad >= 0:
+        return bad
+    depth = queue.shape[1]
+    slot_w = head % depth
+    slot_r = (head + 1) % depth
+    for blk in range(Bs.shape[0]):
+        _block(Bs[blk], blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, out)
+    return -1
+
+
+@nb.njit(cache=True)
+def _reset_kernel(Bs, c, table, lanes, vdt, queue, idx, S0, cmd0, obs):  # pragma: no cover
+    """Put lanes idx at rest (state S0[:, m]) at sample 0 of their road; observe them."""
+    W = LANES
+    semi = c[_C_SEMI] > 0.0
+    for m in range(idx.shape[0]):
+        i = idx[m]
+        blk, d = i // W, i % W
+        B = Bs[blk]
+        for r in range(15):
+            B[r * W + d] = S0[r, m]
+        for j in range(2):
+            B[(R_ACT + j) * W + d] = cmd0[j]
+            B[(R_CMD + j) * W + d] = cmd0[j]
+            # semi-active: the reset damping; active: the passive dampers stay
+            B[(ROW_DAMP + 1 + j) * W + d] = cmd0[j] if semi else B[(R_C0 + j) * W + d]
+            for q in range(queue.shape[1]):
+                queue[i, q, j] = cmd0[j]
+        if semi:
+            _woodbury(B, d, c[7], c[8], c[11])
+        else:
+            for r in range(15):
+                B[(ROW_KINV + r) * W + d] = B[(R_K0 + r) * W + d]
+        row = lanes[i, L_ROAD]
+        for j in range(4):
+            B[(R_ROAD + j) * W + d] = table[row, 0, j]
+        for r in range(R_ACC, R_ACC + _N_ACC):
+            B[r * W + d] = 0.0
+        B[R_EP * W + d] = 0.0
+        B[(R_EP + 1) * W + d] = 0.0
+        lanes[i, L_K] = 0
+        _write_obs(B, d, c, table, row, 0, lanes[i, L_NLEN], vdt[i], obs, m)
+
+
+@nb.njit(cache=True)
+def _set_coefficients_kernel(Bs, idx, coef):  # pragma: no cover - compiled
+    """Passive K_hat^-1 and dampers of lanes idx; empty lanes of a block copy lane 0."""
+    W = LANES
+    for m in range(idx.shape[0]):
+        i = idx[m]
+        B = Bs[i // W]
+        d = i % W
+        for r in range(15):
+            B[(ROW_KINV + r) * W + d] = coef[r, m]
+            B[(R_K0 + r) * W + d] = coef[r, m]
+        for r in range(3):
+            B[(ROW_DAMP + r) * W + d] = coef[15 + r, m]
+        B[R_C0 * W + d] = coef[16, m]
+        B[(R_C0 + 1) * W + d] = coef[17, m]
+
+
+@nb.njit(cache=True)
+def _gather_state_kernel(Bs, n_lanes, out):  # pragma: no cover - compiled
+    W = LANES
+    for i in range(n_lanes):
+        B = Bs[i // W]
+        d = i % W
+        for r in range(15):
+            out[i, r] = B[r * W + d]
+
+
+# ------------------------------------------------------------------ the container
+
+
+class LaneBatch:
+    """The arrays of N control lanes and the calls that advance them.
+
+    Not thread safe; pickles (plain numpy arrays). Typical use::
+
+        batch = LaneBatch(n, consts, coef, queue_depth=delay + 1)
+        batch.load_road(lane_ids, road, speed)        # per lane, or shared
+        obs = batch.reset(lane_ids, S0)               # S0: equilibrium states
+        obs, out = batch.step(actions)                # (n, 2) in [-1, 1]
+    """
+
+    #: Above this many lanes the prange build runs (thread wake-up ~10 us).
+    PARALLEL_MIN_LANES: Final[int] = 64
+
+    def __init__(self, n_lanes: int, consts: NDArray[np.float64], coef: NDArray[np.float64],
+                 obs_dim: int, queue_depth: int = 1, cmd0: ArrayLike = (0.0, 0.0)) -> None:  # fmt: skip
+        if n_lanes < 1:
+            raise ValueError(f"n_lanes must be >= 1, got {n_lanes}")
+        self.n_lanes = int(n_lanes)
+        self.consts = np.ascontiguousarray(consts, dtype=np.float64)
+        self.obs_dim = int(obs_dim)
+        n_blocks = -(-self.n_lanes // LANES)
+        self.blocks = np.zeros((n_blocks, CROWS * LANES))
+        self.lanes = np.zeros((self.n_lanes, _N_LANE_INTS), dtype=np.int64)
+        self.vdt = np.ones(self.n_lanes)
+        self.queue = np.zeros((self.n_lanes, int(queue_depth), 2))
+        self.head = 0
+        self.cmd0 = np.asarray(cmd0, dtype=np.float64)
+        self.table = np.zeros((1, 1, 4), dtype=np.float32)
+        self._out = np.zeros((self.n_lanes, N_OUT))
+        coef = np.asarray(coef, dtype=np.float64)
+        if coef.ndim == 1:
+            coef = np.repeat(coef[:, None], self.n_lanes, axis=1)
+        # Padding lanes of the last block get lane 0's coefficients and stay at rest
+        # (zero state, zero forcing), so they never produce NaN or denormals.
+        pad = np.arange(self.n_lanes, n_blocks * LANES)
+        _set_coefficients_kernel(self.blocks, np.arange(self.n_lanes), np.ascontiguousarray(coef))
+        if pad.size:
+            _set_coefficients_kernel(self.blocks, pad, np.ascontiguousarray(np.repeat(coef[:, :1], pad.size, 1)))
+        for i in pad:
+            blk, d = divmod(int(i), LANES)
+            self.blocks[blk].reshape(CROWS, LANES)[R_ACT:R_ACT + 2, d] = self.cmd0
+            self.blocks[blk].reshape(CROWS, LANES)[R_CMD:R_CMD + 2, d] = self.cmd0
+            if self.consts[_C_SEMI] > 0:
+                self.blocks[blk].reshape(CROWS, LANES)[ROW_DAMP + 1:ROW_DAMP + 3, d] = self.cmd0
+
+    # ---- roads
+    def allocate_table(self, n_rows: int, n_max: int) -> None:
+        """Grow the float32 road table to at least (n_rows, n_max, 4), keeping its rows."""
+        rows, cap = self.table.shape[0], self.table.shape[1]
+        if n_rows > rows or n_max > cap:
+            new = np.zeros((max(n_rows, rows), max(n_max, cap), 4), dtype=np.float32)
+            new[:rows, :cap] = self.table
+            self.table = new
+
+    def load_road(self, lane_ids: ArrayLike, road: Road, speed: float, dt: float,
+                  wheelbase: float, row: int | None = None) -> NDArray[np.float32]:  # fmt: skip
+        """Sample ``road`` into table row ``row`` (default: the lane's own row).
+
+        All ``lane_ids`` read that row. Returns the sampled (n, 4) view.
+        """
+        ids = np.atleast_1d(np.asarray(lane_ids, dtype=np.int64))
+        n = n_samples(road, speed, dt)
+        r = int(ids[0]) if row is None else int(row)
+        self.allocate_table(r + 1, n)
+        view = sample_road(road, speed, dt, wheelbase, self.table[r])
+        self.lanes[ids, L_ROAD] = r
+        self.lanes[ids, L_NLEN] = n
+        self.vdt[ids] = speed * dt
+        return view
+
+    def road_start(self, lane_ids: ArrayLike) -> NDArray[np.float64]:
+        """Road inputs at sample 0 of each lane, (m, 4) float64 (as the kernel sees them)."""
+        ids = np.atleast_1d(np.asarray(lane_ids, dtype=np.int64))
+        return self.table[self.lanes[ids, L_ROAD], 0].astype(np.float64)
+
+    # ---- lanes
+    def reset(self, lane_ids: ArrayLike, S0: NDArray[np.float64]) -> NDArray[np.float32]:
+        """Put lanes at rest in state S0 (15, m) at the start of their roads.
+
+        Returns their observations, (m, obs_dim) float32 (a fresh array).
+        """
+        ids = np.ascontiguousarray(np.atleast_1d(np.asarray(lane_ids, dtype=np.int64)))
+        obs = np.empty((ids.size, self.obs_dim), dtype=np.float32)
+        _reset_kernel(self.blocks, self.consts, self.table, self.lanes, self.vdt, self.queue, ids,
+                      np.ascontiguousarray(S0, dtype=np.float64), self.cmd0, obs)  # fmt: skip
+        return obs
+
+    def step(self, actions: NDArray[np.float64]) -> tuple[NDArray[np.float32], NDArray[np.float64]]:
+        """Advance every lane one control interval under ``actions`` (n, 2) float64.
+
+        Returns (obs (n, obs_dim) float32, fresh; out (n, N_OUT), a buffer reused by
+        the next call, columns in :data:`OUT`). Raises ValueError for a non-finite
+        action (before any state changes).
+        """
+        obs = np.empty((self.n_lanes, self.obs_dim), dtype=np.float32)
+        fn = _interval_parallel if self.n_lanes > self.PARALLEL_MIN_LANES else _interval_serial
+        bad = fn(self.blocks, self.consts, self.table, self.lanes, self.vdt, actions, self.queue,
+                 self.head, obs, self._out)  # fmt: skip
+        if bad >= 0:
+            raise ValueError(f"action of env {bad} is not finite: {actions[bad]!r}; actions must be finite numbers in [-1, 1]")
+        self.head += 1
+        return obs, self._out
+
+    def states(self) -> NDArray[np.float64]:
+        """x, v, a of every lane, shape (n, 15) [SI]."""
+        out = np.empty((self.n_lanes, 15))
+        _gather_state_kernel(self.blocks, self.n_lanes, out)
+        return out
+
+    def sample_index(self) -> NDArray[np.int64]:
+        """The current sample index k of every lane (t = k dt)."""
+        return self.lanes[:, L_K].copy()
+
+
+def equilibrium(design: NDArray[np.float64], params: VehicleParams, road0: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Rest states (15, m) on the road heights road0 (m, 4), for one passive design."""
+    m = road0.shape[0]
+    out = np.empty((15, m))
+    X = design[None, :]
+    for j in range(m):
+        z_f, zd_f, z_r, zd_r = (float(v) for v in road0[j])
+        out[:, j] = equilibrium_state(X, params, z_f, zd_f, z_r, zd_r)[:, 0]
+    return out
+
+
+def passive_coefficients(design: NDArray[np.float64], params: VehicleParams, dt: float) -> NDArray[np.float64]:
+    """Kernel coefficients (18,) of one passive design: packed K_hat^-1, c_s, c_f, c_r."""
+    return lane_coefficients(design[None, :], params, newmark.newmark_constants(dt))[:, 0]
