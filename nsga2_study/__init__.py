@@ -12,7 +12,19 @@
 
 from __future__ import annotations
 
-from .problem import EnvSettings, HalfCarDesignProblem, StudySettings
-from .run import main, run_study
+from typing import Any
 
 __all__ = ["EnvSettings", "HalfCarDesignProblem", "StudySettings", "main", "run_study"]
+
+_LAZY = {"EnvSettings": "problem", "HalfCarDesignProblem": "problem", "StudySettings": "problem",
+         "main": "run", "run_study": "run"}  # fmt: skip
+
+
+def __getattr__(name: str) -> Any:
+    # Lazy: the archive's helper process imports nsga2_study.archive, which must not
+    # pull in pymoo, numba and the core just to run NumPy and moocore.
+    if name in _LAZY:
+        from importlib import import_module
+
+        return getattr(import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -112,32 +112,45 @@ def paper_comparison_markdown(
     out.append(f"| paper, Table 3 | {paper_F[0, 0]:.4f} | {paper_F[0, 1]:.5f} | {paper_F[0, 2]:.5f} |")
     out += ["", "The time-domain value agrees with the expectation to within the scatter of one finite "
             "realisation; the paper's f1 lies far below even a pure class-A road.", ""]
-    out += _unknowns_section(s, A, fA_paper_design, paper_F[0])
+    out += _unknowns_section(s, A, fA_paper_design, paper_F[0], np.asarray(ours["A"]["x"]))
     return "\n".join(out)
 
 
 def _unknowns_section(
-    s: StudySettings, A: NDArray[np.float64], f_ours: NDArray[np.float64], f_paper: NDArray[np.float64]
+    s: StudySettings,
+    A: NDArray[np.float64],
+    f_ours: NDArray[np.float64],
+    f_paper: NDArray[np.float64],
+    our_x: NDArray[np.float64],
 ) -> list[str]:
     """One-at-a-time variations of what the paper leaves open, for paper design A."""
     rows: list[tuple[str, NDArray[np.float64]]] = []
     base_road = hc.Road.iso8608(s.road_classes, s.segment_length, seed=s.road_seed)
+    dt_rel = []
     for dt in (2 * s.dt, 5 * s.dt):
         try:
-            rows.append((f"dt = {dt:g} s (instead of {s.dt:g})", hc.evaluate_designs(A, base_road, s.speed, dt)[0]))
-        except ValueError:
-            pass
+            f = hc.evaluate_designs(A, base_road, s.speed, dt)[0]
+        except ValueError:  # too coarse for this road/model: skip
+            continue
+        rows.append((f"dt = {dt:g} s (instead of {s.dt:g})", f))
+        dt_rel.append(abs(f[0] / f_ours[0] - 1))
     seeds = [s.road_seed + k for k in range(1, 5)]
     Fs = np.array([hc.evaluate_designs(A, hc.Road.iso8608(s.road_classes, s.segment_length, seed=k), s.speed, s.dt)[0]
                    for k in seeds])  # fmt: skip
     rows.append((f"other road seeds {seeds[0]}-{seeds[-1]}: min", Fs.min(axis=0)))
     rows.append((f"other road seeds {seeds[0]}-{seeds[-1]}: max", Fs.max(axis=0)))
     long_road = hc.Road.iso8608(s.road_classes, 5 * s.segment_length, seed=s.road_seed)
-    rows.append((f"segments of {5 * s.segment_length:g} m", hc.evaluate_designs(A, long_road, s.speed, s.dt)[0]))
-    rows.append(("f1 expressed in g (9.80665 m/s^2)", np.array([f_ours[0] / 9.80665, f_ours[1], f_ours[2]])))
+    f_long = hc.evaluate_designs(A, long_road, s.speed, s.dt)[0]
+    rows.append((f"segments of {5 * s.segment_length:g} m", f_long))
+    f_g = f_ours[0] / 9.80665
+    rows.append(("f1 expressed in g (9.80665 m/s^2)", np.array([f_g, f_ours[1], f_ours[2]])))
+    band_rows = {}
     for n_lo in (0.05, 0.1, 0.2, 0.5):
-        rows.append((f"expected, road band starting at {n_lo:g} cycle/m", _combined_spectral(A, s, (n_lo, hc.DEFAULT_BAND[1]))[0]))
+        band_rows[n_lo] = _combined_spectral(A, s, (n_lo, hc.DEFAULT_BAND[1]))[0]
+        rows.append((f"expected, road band starting at {n_lo:g} cycle/m", band_rows[n_lo]))
+    spread = max(abs(Fs[:, 0].min() / f_ours[0] - 1), abs(Fs[:, 0].max() / f_ours[0] - 1), abs(f_long[0] / f_ours[0] - 1))
     f_seat, zeta, n_seat = seat_mode(A[0], s.speed)
+    our_f_seat, our_zeta, _ = seat_mode(our_x, s.speed)
     out = [
         "## Why the magnitudes differ",
         "",
@@ -158,21 +171,26 @@ def _unknowns_section(
         f"f1 is {f_ours[0] / f_paper[0]:.0f} times the paper's.** A road that is simply rougher or smoother "
         "would scale all three by the same factor (they are linear in the road amplitude), so no choice "
         "of class level, units of G_d or segment length explains both at once.",
-        "* **Not the time step**: 2-5 times coarser steps change f1 by well under 1 %. "
-        "**Not the realisation or the segment lengths**: other seeds and 5x longer segments move f1 "
-        "by about 10 %. **Not units alone**: f1 in g is still several times the paper's value.",
+        f"* **Not the time step**: coarser steps change f1 by at most {100 * max(dt_rel, default=0):.2g} %. "
+        f"**Not the realisation or the segment lengths**: other seeds and 5x longer segments move f1 "
+        f"by at most {100 * spread:.0f} %. **Not units alone**: f1 in g would still be "
+        f"{f_g / f_paper[0]:.1f} times the paper's value.",
         f"* **The road's long wavelengths would.** Paper design A has a seat spring of {A[0, 0]:,.0f} N/m "
         f"and the seat damper at its lower bound ({A[0, 1]:.0f} N s/m): a seat resonance at "
         f"{f_seat:.2f} Hz with damping ratio {zeta:.3f}, excited at {s.speed:g} m/s by wavelengths of "
         f"{1 / n_seat:.1f} m ({n_seat:.3f} cycle/m). The full ISO band drives it hard, which is why "
-        "f1 is large here; without wavelengths longer than about 5 m (band from 0.2 cycle/m) the "
-        "expected f1 falls to the paper's order of magnitude while f2 and f3 hardly move. A lightly "
+        f"f1 is large here; without wavelengths longer than 5 m (band from 0.2 cycle/m) the expected "
+        f"f1 falls to {band_rows[0.2][0]:.3f} m/s^2, the paper's order of magnitude, while f2 and f3 "
+        f"change by less than a factor {max(f_ours[1] / band_rows[0.2][1], f_ours[2] / band_rows[0.2][2]):.1f}. A lightly "
         "damped seat is only an f1-optimum if the road barely excites it - consistent with a paper "
         "road poor in long wavelengths (a coarse harmonic set, a short synthetic profile or a "
         "high-pass), though the paper does not say. This study keeps the full ISO 8608 band "
         "(NOTES item 8) and does not tune the road to match (NOTES item 7).",
-        "* **Hence the designs differ too.** On the full-band road the optimiser moves the seat "
-        "resonance as low as the bounds allow (k_s at its lower bound) and damps it, instead of the "
-        "paper's mid-range, undamped seat.",
+        f"* **Hence the designs differ too.** This study's min-f1 design has k_s = {our_x[0]:,.0f} N/m "
+        f"(bounds {hc.DESIGN_LOWER[0]:,.0f}-{hc.DESIGN_UPPER[0]:,.0f}) and c_s = {our_x[1]:,.0f} N s/m: "
+        f"a seat mode at {our_f_seat:.2f} Hz with damping ratio {our_zeta:.2f}. On the full-band road "
+        "the optimiser puts the seat resonance "
+        + ("as low as the bounds allow and damps it, " if our_x[0] < 1.05 * hc.DESIGN_LOWER[0] else "elsewhere, ")
+        + f"instead of the paper's {f_seat:.2f} Hz seat with damping ratio {zeta:.3f}.",
     ]
     return out

@@ -12,10 +12,11 @@ Hypervolume (``hypervolume.csv``): objectives are divided by those of
 ``halfcar_env.DEFAULT_DESIGN`` (the centre of the design box) on the same road, and
 the reference point is (4, 4, 4) in those units: all 64 corners of the design box
 evaluate inside it on the default road, so no sensible design is cut off. pymoo's
-``HV`` indicator (moocore underneath) computes it. Two columns:
+``HV`` indicator and moocore (its backend) compute it. Two columns:
 
-* ``hv`` - HV of the non-dominated set of *every design evaluated so far* (an
-  unbounded archive). It never decreases, by construction.
+* ``hv`` - HV of the archive: the non-dominated set of every design that has ever
+  been on the population's first front (:mod:`nsga2_study.archive`). Points leave
+  it only when dominated, so it never decreases.
 * ``hv_population`` - HV of the current population's first front, the curve pymoo
   examples plot. NSGA-II's crowding truncation drops non-dominated points once the
   first front outgrows the population, so this one can dip slightly.
@@ -38,6 +39,7 @@ from pymoo.operators.mutation.pm import PM
 
 import halfcar_env as hc
 
+from .archive import HypervolumeArchive
 from .problem import HalfCarDesignProblem, StudySettings, evaluate_chunk
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -58,6 +60,9 @@ CROSSOVER_PROB = 0.9  # section 5, per mating
 MUTATION_PROB_VAR = 0.1  # section 5, per variable (NOTES item 6)
 #: Hypervolume reference point in units of the DEFAULT_DESIGN's objectives.
 HV_REFERENCE = 4.0
+#: Runs this long compute the archive hypervolume in a helper process (shorter runs
+#: would spend more on starting it than they save).
+BACKGROUND_FROM = 200
 
 HV_COLUMNS = (
     "generation", "evaluations", "hv", "hv_population", "n_population_front", "n_archive",
@@ -85,41 +90,55 @@ class GenerationRecorder(Callback):
 
     It lives inside the algorithm (``algorithm.callback``), so a checkpoint carries
     the history and the archive, and a resumed run appends to them seamlessly. Memory
-    is the archive (a few 10^4 points x 3 floats at the paper's scale) plus ~80 bytes
-    per generation; no population is copied (unlike ``save_history=True``).
+    is the archive (about 2 x 10^4 points x 3 floats at the paper's scale) plus ~80
+    bytes per generation; no population is copied (unlike ``save_history=True``).
+    ``background`` computes the archive's hypervolume in a helper process
+    (:class:`nsga2_study.archive.HypervolumeArchive`); the numbers are the same.
     """
 
-    def __init__(self, scale: NDArray[np.float64]) -> None:
+    def __init__(self, scale: NDArray[np.float64], background: bool = False) -> None:
         super().__init__()
         self.scale = np.asarray(scale, dtype=np.float64).copy()
         self.indicator = HV(ref_point=np.full(3, HV_REFERENCE))
-        self.archive = np.empty((0, 3))  # normalised objectives, non-dominated
-        self.rows: list[tuple[Any, ...]] = []
+        self.archive = HypervolumeArchive(np.full(3, HV_REFERENCE), background)
+        self.partial: list[tuple[Any, ...]] = []  # rows without the archive columns
         self.seconds = 0.0  # time spent here this session (benchmark split)
 
     def notify(self, algorithm: Any) -> None:
-        import moocore  # pymoo's own hypervolume backend; dominance filter for the archive
-
         t0 = time.perf_counter()
-        opt_F = algorithm.opt.get("F")
-        new_F = algorithm.off.get("F") if algorithm.off is not None else algorithm.pop.get("F")
-        merged = np.vstack([self.archive, new_F / self.scale])
-        # keep_weakly=False keeps the first of duplicated points: the archive never
-        # loses a point it already had, so hv can only grow.
-        self.archive = merged[moocore.is_nondominated(merged)]
-        hv_archive = float(self.indicator(self.archive))
-        hv_pop = float(self.indicator(opt_F / self.scale))
-        lo = opt_F.min(axis=0)
-        self.rows.append((
-            int(algorithm.n_iter), int(algorithm.evaluator.n_eval), hv_archive, hv_pop,
-            int(len(opt_F)), int(len(self.archive)), float(lo[0]), float(lo[1]), float(lo[2]),
-        ))  # fmt: skip
+        gen = int(algorithm.n_iter)
+        opt = algorithm.opt
+        F = opt.get("F")
+        # members of the first front created in this generation: the archive's news
+        self.archive.add(gen, F[opt.get("n_gen") == gen] / self.scale)
+        hv_pop = float(self.indicator(F / self.scale))
+        lo = F.min(axis=0)
+        self.partial.append((gen, int(algorithm.evaluator.n_eval), hv_pop, int(len(F)),
+                             float(lo[0]), float(lo[1]), float(lo[2])))  # fmt: skip
         self.seconds += time.perf_counter() - t0
 
     @property
+    def generations(self) -> int:
+        """Generations recorded."""
+        return len(self.partial)
+
+    @property
+    def rows(self) -> list[tuple[Any, ...]]:
+        """Complete rows in :data:`HV_COLUMNS` order (waits for the helper, if any)."""
+        t0 = time.perf_counter()
+        archive = self.archive.sync()
+        self.seconds += time.perf_counter() - t0
+        return [(g, ev, hv, hp, nf, na, a, b, c) for (g, ev, hp, nf, a, b, c), (hv, na) in zip(self.partial, archive)]
+
+    @property
     def hv(self) -> float:
-        """Latest archive hypervolume (NaN before the first generation)."""
-        return self.rows[-1][2] if self.rows else float("nan")
+        """Latest archive hypervolume known without waiting (NaN before the first)."""
+        return self.archive.latest()
+
+    def close(self) -> None:
+        """Stop the helper process, if any (results are kept)."""
+        self.archive.sync()
+        self.archive.close()
 
 
 @dataclass
@@ -143,7 +162,7 @@ class StudyRun:
             problem,
             termination=("n_gen", settings.generations),
             seed=settings.seed,  # -> algorithm.random_state = np.random.default_rng(seed)
-            callback=GenerationRecorder(objective_scale(settings)),
+            callback=GenerationRecorder(objective_scale(settings), background=settings.generations >= BACKGROUND_FROM),
             verbose=False,
         )
         return cls(settings, algorithm)
@@ -169,7 +188,7 @@ class StudyRun:
     @property
     def generation(self) -> int:
         """Completed generations."""
-        return len(self.recorder.rows)
+        return self.recorder.generations
 
     @property
     def finished(self) -> bool:
@@ -216,8 +235,9 @@ def run_generations(
             checkpoint(run)
             run.checkpoint_seconds += time.perf_counter() - t0
             run.checkpoints_written += 1
+    run.recorder.close()  # waits for the helper: the loop's time includes the archive
     run.loop_seconds += time.perf_counter() - t_start
-    if progress is not None and run.recorder.rows:
+    if progress is not None and run.recorder.generations:
         rate = (alg.evaluator.n_eval - evals0) / max(run.loop_seconds, 1e-9)
         progress.set_postfix_str(f"{rate:,.0f} evals/s, hv {run.recorder.hv:.6f}", refresh=True)
     n = max(run.generation - run.start_generation, 1)
