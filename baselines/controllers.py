@@ -21,7 +21,6 @@ signs), otherwise sets ``c_min`` -- either "continuous" (clipped optimal
 
 from __future__ import annotations
 
-import functools
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -67,31 +66,40 @@ class ControlContext:
     actuator_lag: float = 0.0  # [s]
     actuator_delay: int = 0  # [control steps]
 
+    observation_names: tuple[str, ...] = ()  # every observation entry, in order
+    observation_scales: tuple[float, ...] = ()  # physical value = observation * scale
+
     @classmethod
     def from_env(cls, env: Any) -> ControlContext:
         """Read the context from a (wrapped) ``HalfCarRoadEnv`` after ``reset``."""
         u = getattr(env, "unwrapped", env)
-
-        def get(name: str, default: Any) -> Any:
-            value = getattr(u, name, None)
-            return default if value is None else value
-
-        d = cls()
+        missing = [n for n in _ENV_ATTRIBUTES if not hasattr(u, n)]
+        if missing:
+            raise TypeError(f"{type(u).__name__} lacks {', '.join(missing)}: controllers need a HalfCarRoad-v0 env")
         return cls(
-            actuator=str(get("actuator", d.actuator)),
-            observation=str(get("observation", d.observation)),
-            params=get("params", d.params),
-            passive_design=tuple(float(v) for v in np.ravel(get("passive_design", d.passive_design))),
-            speed=float(get("speed", d.speed)),
-            control_dt=float(get("control_dt", d.control_dt)),
-            max_force=float(get("max_force", d.max_force)),
-            c_min=float(get("c_min", d.c_min)),
-            c_max=float(get("c_max", d.c_max)),
-            preview_distance=float(get("preview_distance", d.preview_distance)),
-            preview_points=int(get("preview_points", d.preview_points)),
-            actuator_lag=float(get("actuator_lag", d.actuator_lag)),
-            actuator_delay=int(get("actuator_delay", d.actuator_delay)),
+            actuator=str(u.actuator),
+            observation=str(u.observation),
+            params=u.params,
+            passive_design=tuple(float(v) for v in np.ravel(u.passive_design)),
+            speed=float(u.speed),
+            control_dt=float(u.control_dt),
+            max_force=float(u.max_force),
+            c_min=float(u.c_min),
+            c_max=float(u.c_max),
+            preview_distance=float(u.preview_distance),
+            preview_points=int(u.preview_points),
+            actuator_lag=float(u.actuator_lag),
+            actuator_delay=int(u.actuator_delay),
+            observation_names=tuple(u.observation_names),
+            observation_scales=tuple(float(v) for v in u.observation_scales),
         )
+
+
+_ENV_ATTRIBUTES = (
+    "actuator", "observation", "params", "passive_design", "speed", "control_dt", "max_force", "c_min",
+    "c_max", "preview_distance", "preview_points", "actuator_lag", "actuator_delay", "observation_names",
+    "observation_scales",
+)  # fmt: skip
 
 
 class Controller(ABC):
@@ -166,22 +174,16 @@ def measure(observation: NDArray[np.floating], info: Mapping[str, Any], ctx: Con
     obs = np.asarray(observation, dtype=np.float64)
     if ctx.observation == "full_state":
         return _from_state(obs[:10], ctx.params)
-    idx, scale = _sensor_layout()
-    vb = obs[idx["body_velocity"]] * scale["body_velocity"]
-    rate = obs[idx["deflection_rate"]] * scale["deflection_rate"]
+    names, scales = ctx.observation_names, ctx.observation_scales
+    if not names:  # a hand-made context: the env's documented default layout
+        from halfcar_env.control import observation_layout
+
+        names, scales = observation_layout(ctx.observation, 0)
+    idx = [names.index(n) for n in ("body_velocity_front", "body_velocity_rear",
+                                    "deflection_rate_front", "deflection_rate_rear")]  # fmt: skip
+    phys = obs[idx] * np.asarray(scales, dtype=np.float64)[idx]
+    vb, rate = phys[:2], phys[2:]
     return Measured(body_velocity=vb, wheel_velocity=vb - rate, deflection_rate=rate)
-
-
-@functools.lru_cache(maxsize=1)
-def _sensor_layout() -> tuple[dict[str, list[int]], dict[str, NDArray[np.float64]]]:
-    """Indices and scales (physical = obs * scale) of the velocity sensors."""
-    from halfcar_env.control import SENSOR_NAMES, SENSOR_SCALES
-
-    idx, scale = {}, {}
-    for key in ("body_velocity", "deflection_rate"):
-        idx[key] = [SENSOR_NAMES.index(f"{key}_front"), SENSOR_NAMES.index(f"{key}_rear")]
-        scale[key] = np.array([SENSOR_SCALES[i] for i in idx[key]])
-    return idx, scale
 
 
 # ---------------------------------------------------------------------- actions

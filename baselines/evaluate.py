@@ -13,8 +13,9 @@ simulates; the metrics come from the env's ``info``:
   50 Hz at 10 ms; Wk and the seat response are small above it);
 * suspension travel RMS from the states at the interval ends; travel-limit hits
   and tire lift-offs (samples, counted by the env at every substep);
-* mean actuator power: the mean of the mechanical power the actuators put into
-  the car, counted only where positive (regeneration not credited) [W].
+* mean actuator power: the mean over control intervals of the mechanical power
+  the actuators put into the car (the env's per-interval mean), counted only where
+  positive (regeneration not credited) [W]; a semi-active damper scores 0.
 
 Road of an episode: ``Road.iso8608(road_classes, segment_length, rng)`` with ``rng``
 seeded from (seed, road classes), so all policies meet the same road and scenarios
@@ -57,15 +58,20 @@ def compatibility(ctrl: Controller, scenario: Scenario) -> str | None:
         return f"observation {scenario.observation!r} (policy: {ctrl.observation!r})"
     required = getattr(ctrl, "required_env", None)
     if callable(required):
-        kw = scenario.kwargs()
+        kw = {**_env_defaults(), **scenario.kwargs()}
         for key, value in required().items():
-            if key in ("observation", "actuator"):
-                continue
-            if key in kw and kw[key] != value:
-                return f"{key} = {kw[key]!r} (policy trained with {value!r})"
-            if key not in kw:
-                return f"{key} = env default (policy trained with {value!r})"
+            if key not in ("observation", "actuator") and kw.get(key) != value:
+                return f"{key} = {kw.get(key)!r} (policy trained with {value!r})"
     return None
+
+
+def _env_defaults() -> dict[str, Any]:
+    """The env's default kwargs (what a scenario gets for a key it does not set)."""
+    import dataclasses
+
+    from halfcar_env.env import EnvConfig
+
+    return {f.name: getattr(EnvConfig(), f.name) for f in dataclasses.fields(EnvConfig)}
 
 
 def episode_env_kwargs(ctrl: Controller, scenario: Scenario) -> dict[str, Any]:
@@ -126,11 +132,12 @@ def run_episode(ctrl: Controller, episode: Episode, *, record: bool = False) -> 
         action = ctrl.act(obs, info)
         obs, _, terminated, truncated, info = env.step(action)
         done = bool(terminated or truncated)
-        m = info["interval"]
-        acc2.append(m["seat_acc2"])
-        tf2.append(m["tire_front2"])
-        tr2.append(m["tire_rear2"])
-        power.append(m["power"])
+        # -(interval means of seat acc^2, front and rear tire deflection^2) over the substeps
+        rv = info["reward_vector"]
+        acc2.append(-float(rv[0]))
+        tf2.append(-float(rv[1]))
+        tr2.append(-float(rv[2]))
+        power.append(float(info["actuator_power"]))  # interval mean [W]
         states.append(np.asarray(info["state"], dtype=np.float64))
         forces.append(np.asarray(info["actuator_force"], dtype=np.float64))
         times.append(float(info["t"]))

@@ -105,9 +105,11 @@ def test_passive_semi_active_holds_design_damping() -> None:
 def test_study_design_loader(tmp_path) -> None:
     f = tmp_path / "extremes.csv"
     d = hc.PAPER_DESIGNS["B"]
-    f.write_text("design,k_s [N/m],c_s [N s/m],k_f [N/m],c_f [N s/m],k_r [N/m],c_r [N s/m],f1 [m/s^2]\n"
-                 f"min_f1,{','.join(map(str, hc.PAPER_DESIGNS['A']))},0.02\n"
-                 f"knee,{','.join(map(str, d))},0.03\n")  # fmt: skip
+    # the layout nsga2_study.report writes: point, role, x with units, f1-f3
+    head = "point,role,k_s [N/m],c_s [N s/m],k_f [N/m],c_f [N s/m],k_r [N/m],c_r [N s/m],f1 [m/s^2],f2 [m],f3 [m]"
+    a, c = ",".join(map(str, hc.PAPER_DESIGNS["A"])), ",".join(map(str, hc.PAPER_DESIGNS["D"]))
+    f.write_text(f"{head}\nA,min-f1,{a},0.02,0.001,0.001\nC,min-f1 (f1-f3 plane),{c},0.02,0.001,0.001\n"
+                 f"K,knee,{','.join(map(str, d))},0.03,0.001,0.001\n")  # fmt: skip
     np.testing.assert_allclose(load_study_design(tmp_path, "knee"), d)
     np.testing.assert_allclose(load_study_design(f, "min-f1"), hc.PAPER_DESIGNS["A"])
     ctrl = make_policy(f"nsga2-knee:{f}")
