@@ -90,6 +90,7 @@ def main() -> None:
         (result,) = run_study(settings, d, quiet=True, figures=True)
         wall = time.perf_counter() - t0
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    helper_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0  # the archive helper
     load1 = os.getloadavg()
     t = result["timings_this_session"]
     scale = paper_generations / args.generations
@@ -108,7 +109,8 @@ def main() -> None:
           f" + hypervolume/archive {t['recorder_ms_per_generation']:.2f} + pymoo {t['pymoo_ms_per_generation']:.2f}"
           f" + checkpoints {1e3 * t['checkpoint_seconds'] / max(t['generations_run'], 1):.2f}")  # fmt: skip
     print(f"  setup, outputs and figures (outside the loop): {fixed:.1f} s")
-    print(f"  peak RSS of this process: {peak_mb:.0f} MB (target <= 500 MB)")
+    print(f"  peak RSS: {peak_mb:.0f} MB this process, {helper_mb:.0f} MB the hypervolume helper process "
+          f"(target <= 500 MB)")
     print(f"  final hypervolume {result['hypervolume']:.6f}, front {result['front_size']} designs, "
           f"min f1 {result['extremes']['A']['f'][0]:.4f} m/s^2")  # fmt: skip
     print(f"--quick as a fresh process (60 x 60, every output): {quick:.1f} s")

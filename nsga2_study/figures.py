@@ -52,9 +52,17 @@ def _save(fig: Any, path: Path) -> None:
         fig.savefig(f, format="png")
 
 
-def _plane(fig: Any, F: NDArray[np.float64], extremes: Sequence[dict[str, Any]], j: int, labels: str) -> None:
+def _plane(
+    fig: Any, F: NDArray[np.float64], extremes: Sequence[dict[str, Any]], j: int, labels: str,
+    paper_F: NDArray[np.float64] | None,
+) -> None:  # fmt: skip
     ax = fig.add_subplot()
     ax.scatter(F[:, 0], F[:, j], s=10, c="tab:blue", alpha=0.6, label="final front")
+    if paper_F is not None:
+        ax.scatter(paper_F[:, 0], paper_F[:, j], s=60, marker="x", c="0.3", label="paper's A-D on this road")
+        for k, f in zip("ABCD", paper_F):
+            if k in labels:
+                ax.annotate(f" paper {k}", (f[0], f[j]), fontsize=8, color="0.3")
     for e in extremes:
         if e["point"] in labels:
             f = e["f"]
@@ -75,12 +83,14 @@ def write_figures(
     extremes: Sequence[dict[str, Any]],
     hv_rows: Sequence[Sequence[Any]],
     title: str,
+    paper_F: NDArray[np.float64] | None = None,
 ) -> list[Path]:
     """Write every figure of :data:`FIGURE_NAMES` into ``out``; returns their paths.
 
     ``sim`` is the time response of the min-f1 design (point A) on the study's road,
     ``road_inputs`` the wheel inputs of that run, ``extremes`` the rows of
-    ``extremes.csv`` as dicts with keys ``point``, ``x``, ``f``.
+    ``extremes.csv`` as dicts with keys ``point``, ``x``, ``f``, ``paper_F`` the
+    paper's designs A-D evaluated on the same road (marked in Figs. 4-5).
     """
     out = Path(out)
     paths = [out / n for n in FIGURE_NAMES]
@@ -98,12 +108,12 @@ def write_figures(
     _save(fig, paths[0])
 
     fig = _figure(6.5, 5)
-    _plane(fig, front_F, extremes, 1, "AB")
+    _plane(fig, front_F, extremes, 1, "AB", paper_F)
     fig.axes[0].set_title("Fig. 4 - front in the f1-f2 plane")
     _save(fig, paths[1])
 
     fig = _figure(6.5, 5)
-    _plane(fig, front_F, extremes, 2, "CD")
+    _plane(fig, front_F, extremes, 2, "CD", paper_F)
     fig.axes[0].set_title("Fig. 5 - front in the f1-f3 plane")
     _save(fig, paths[2])
 

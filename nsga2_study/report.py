@@ -111,6 +111,7 @@ def write_outputs(run: StudyRun, out: Path, *, figures: bool = True) -> dict[str
             hv_rows=run.recorder.rows,
             title=f"classes {'->'.join(settings.road_classes)}, {settings.segment_length:g} m each, "
             f"road seed {settings.road_seed}",
+            paper_F=paper_F_ours,
         )
         fig_names = [p.name for p in paths]
     atomic_write_text(out / "report.md", _report_markdown(run, extremes, paper_F_ours, result, fig_names))
