@@ -67,3 +67,7 @@ __all__ = [
     "state_space",
     "stiffness_matrix",
 ]
+
+from .registration import register_envs
+
+register_envs()

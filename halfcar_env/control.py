@@ -117,7 +117,7 @@ OUT: Final[dict[str, int | slice]] = {
     "episode_hits": 11,
     "episode_liftoffs": 12,
     "force": slice(13, 15),  # [N] applied actuator / controlled-damper forces, end of interval
-    "damping": slice(15, 17),  # [N s/m] applied damping (semi-active), else 0
+    "damping": slice(15, 17),  # [N s/m] front/rear damping in use (active: the passive c_f, c_r)
     "state": slice(17, 27),  # z [m, m, rad, m, m], dz/dt
     "t": 27,  # [s] time at the end of the interval
     "truncated": 28,  # 1.0: fewer than n_sub road samples remain
@@ -503,7 +503,9 @@ def _block(B, blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, ou
     # Gather the interval's road inputs of the block at once, lane-major table rows
     # into a substep-major scratch, so each substep copies 4 contiguous rows into B
     # and the lane loops below touch B only (which keeps them vectorised).
-    RB = np.zeros(n_sub * 4 * W)
+    RB = np.empty(n_sub * 4 * W)
+    if nv < W:
+        RB[:] = 0.0  # padding lanes: no road forcing
     for d in range(nv):
         i = lo + d
         row = lanes[i, L_ROAD]
@@ -583,7 +585,7 @@ def _block(B, blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, ou
             o[15], o[16] = cf, cr
         else:
             o[13], o[14] = B[R_ACT * W + d], B[(R_ACT + 1) * W + d]
-            o[15], o[16] = 0.0, 0.0
+            o[15], o[16] = B[(ROW_DAMP + 1) * W + d], B[(ROW_DAMP + 2) * W + d]  # passive
         for j in range(10):
             o[17 + j] = B[j * W + d]
         o[27] = k * c[_C_DT]

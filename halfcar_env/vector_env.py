@@ -1,0 +1,308 @@
+"""Native Gymnasium ``VectorEnv`` of ``HalfCarRoad-v0``: N cars, one kernel call per step.
+
+``gym.make_vec("HalfCarRoad-v0", num_envs=N, vectorization_mode="vector_entry_point",
+**kwargs)`` builds it with the same kwargs as the single env (plus ``autoreset_mode``).
+Every step advances all N lanes of one :class:`control.LaneBatch` through one
+compiled call (prange over lane blocks), the same code the single env runs, so
+sub-env i of a vector env reset with ``seed=s`` reproduces, step for step and bit for
+bit, a single env reset with ``seed=s + i`` (including later autoresets: each
+sub-env draws its roads from its own generator, as a single env does).
+
+Autoreset. ``autoreset_mode="same_step"`` (default, ``AutoresetMode.SAME_STEP``,
+what stable-baselines3 expects): a sub-env that ends is reset inside the same
+``step``; the returned observation is the new episode's first, the last one is in
+``infos["final_obs"]`` (object array, None elsewhere) and that step's info in
+``infos["final_info"]``, both masked by ``infos["_final_obs"]``/``["_final_info"]``.
+``"next_step"`` (``AutoresetMode.NEXT_STEP``, needed by Gymnasium's vector
+``NormalizeObservation``): the step after the end resets the sub-env, ignoring its
+action, with reward 0 and both flags False.
+
+Memory. Sub-envs on varied roads keep their roads as float32 samples (197 kB per
+env on the paper road, 201 MB at 1024 envs; control.py); on a fixed road
+(``road_seed``) they share one copy. Road objects are not kept per env (326 kB
+each) unless ``render_mode="rgb_array"``; ``road_seeds`` says which road each drives.
+Design mode runs the N designs of a step through one ``evaluate_designs`` call when
+they share a road.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Final
+
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+from numpy.typing import ArrayLike, NDArray
+
+from . import control
+from .env import EnvConfig, draw_road, parse_reset_options
+from .params import DEFAULT_DESIGN, design_from_unit
+from .road import DEFAULT_BAND, Road
+from .simulate import check_time_step, evaluate_designs
+
+AUTORESET_MODES: Final[dict[str, AutoresetMode]] = {
+    "same_step": AutoresetMode.SAME_STEP, "next_step": AutoresetMode.NEXT_STEP,
+}  # fmt: skip
+_INFO_KEYS: Final[tuple[str, ...]] = (
+    "rewards", "reward_vector", "state", "travel_limit_hits", "tire_liftoffs",
+    "actuator_force", "actuator_power", "damping", "t",
+)  # fmt: skip
+
+
+def _autoreset_mode(value: Any) -> AutoresetMode:
+    if isinstance(value, AutoresetMode) and value in AUTORESET_MODES.values():
+        return value
+    if isinstance(value, str):
+        key = value.lower().replace("-", "_")
+        key = {"samestep": "same_step", "nextstep": "next_step"}.get(key, key)
+        if key in AUTORESET_MODES:
+            return AUTORESET_MODES[key]
+    raise ValueError(f"autoreset_mode must be 'same_step' or 'next_step' (or the AutoresetMode), got {value!r}")
+
+
+class HalfCarRoadVectorEnv(VectorEnv):
+    """N ``HalfCarRoad-v0`` cars stepped by one compiled call (see the module docstring).
+
+    Observations ``(N, obs_dim)`` float32 (fresh each step), rewards ``(N,)``
+    float64, terminations/truncations ``(N,)`` bool; ``infos`` holds the single
+    env's step info batched over envs (dicts of arrays, with ``_key`` masks).
+    """
+
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 100,
+                                "autoreset_mode": AutoresetMode.SAME_STEP}  # fmt: skip
+
+    def __init__(self, num_envs: int = 1, autoreset_mode: Any = "same_step", **kwargs: Any) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs must be an int >= 1, got {num_envs!r}")
+        self.config = cfg = EnvConfig.from_kwargs(**kwargs)
+        self.num_envs = n = int(num_envs)
+        self.autoreset_mode = _autoreset_mode(autoreset_mode)
+        self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode,
+                         "render_fps": int(round(1.0 / cfg.control_dt))}  # fmt: skip
+        self.render_mode = cfg.render_mode
+        self.single_action_space, self.single_observation_space = cfg.spaces()
+        self.action_space = batch_space(self.single_action_space, n)
+        self.observation_space = batch_space(self.single_observation_space, n)
+        self._design_mode = cfg.mode == "design"
+        self._batch = None if self._design_mode else cfg.make_batch(n)
+        self._rngs: list[np.random.Generator | None] = [None] * n
+        self._road_cache: dict[Any, Road] = {}
+        self._shared: tuple[Road, float] | None = None  # road in table row 0
+        self._roads: list[Road | None] = [None] * n  # kept for rendering / design mode
+        self.road_seeds = np.full(n, -1, dtype=np.int64)  # -1: a Road given in options
+        self.speeds = np.full(n, cfg.speed)
+        self._checked: set[tuple[Any, float]] = {(DEFAULT_BAND, cfg.speed)}
+        self._pending = np.zeros(n, dtype=bool)  # NEXT_STEP: reset at the next step
+        self._ones = np.ones(n, dtype=bool)
+        self._ref: dict[tuple[int, float], NDArray[np.float64]] = {}
+
+    # -- attributes shared with the single env ------------------------------------------
+    dt = property(lambda self: self.config.dt)
+    control_dt = property(lambda self: self.config.control_dt)
+    params = property(lambda self: self.config.params)
+    speed = property(lambda self: self.config.speed)
+
+    # -- reset ---------------------------------------------------------------------------
+    def reset(self, *, seed: int | list[int | None] | None = None,
+              options: dict[str, Any] | None = None) -> tuple[NDArray[np.float32], dict[str, Any]]:  # fmt: skip
+        n = self.num_envs
+        if seed is None:
+            seeds: list[int | None] = [None] * n
+        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            seeds = [int(seed) + i for i in range(n)]
+        elif isinstance(seed, (list, tuple)) and len(seed) == n:
+            seeds = list(seed)
+        else:
+            raise ValueError(f"seed must be None, an int or a list of {n} ints/None, got {seed!r}")
+        for i, s in enumerate(seeds):
+            if s is not None or self._rngs[i] is None:
+                self._rngs[i], _ = seeding.np_random(s)
+        if seeds[0] is not None:
+            self._np_random, self._np_random_seed = seeding.np_random(seeds[0])
+        opts = parse_reset_options(options, self.config)
+        ids = np.arange(n)
+        obs = self._reset_lanes(ids, opts)
+        self._pending[:] = False
+        return obs, {"road_seed": self.road_seeds.copy(), "_road_seed": self._ones.copy()}
+
+    def _reset_lanes(self, ids: NDArray[np.int64], opts: dict[str, Any]) -> NDArray[np.float32]:
+        """Draw roads for lanes ids, put them at rest; their observations (m, obs_dim)."""
+        cfg = self.config
+        speed = opts.get("speed", cfg.speed)
+        keep = self._design_mode or self.render_mode is not None
+        shared = not cfg.vary_road and not ({"road", "seed"} & set(opts))
+        for i in ids:
+            rng = self._rngs[i]
+            if rng is None:
+                rng = self._rngs[i] = seeding.np_random(None)[0]
+            road, seed = draw_road(cfg, rng, opts, self._road_cache)
+            self._check(road, speed)
+            self.road_seeds[i] = -1 if seed is None else seed
+            self.speeds[i] = speed
+            self._roads[i] = road if keep or shared else None
+            if self._batch is not None:
+                if shared:
+                    if self._shared is None or self._shared[0] is not road or self._shared[1] != speed:
+                        self._batch.load_road([i], road, speed, cfg.dt, cfg.params.wheelbase, row=0)
+                        self._shared = (road, speed)
+                    else:
+                        self._batch.lanes[i, control.L_ROAD] = 0
+                        self._batch.lanes[i, control.L_NLEN] = control.n_samples(road, speed, cfg.dt)
+                        self._batch.vdt[i] = speed * cfg.dt
+                else:
+                    self._batch.load_road([i], road, speed, cfg.dt, cfg.params.wheelbase, row=1 + int(i))
+        if self._batch is None:
+            return np.zeros((ids.size, 3), dtype=np.float32)
+        S0 = control.equilibrium(np.array(cfg.passive_design), cfg.params, self._batch.road_start(ids))
+        return self._batch.reset(ids, S0)
+
+    def _check(self, road: Road, speed: float) -> None:
+        key = (getattr(road, "band", None), speed)
+        if key not in self._checked:
+            check_time_step(np.array(self.config.passive_design)[None], road, speed, self.config.dt, self.config.params)
+            self._checked.add(key)
+
+    # -- step ------------------------------------------------------------------------------
+    def step(self, actions: ArrayLike) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_],
+                                                NDArray[np.bool_], dict[str, Any]]:  # fmt: skip
+        shape = (self.num_envs, self.single_action_space.shape[0])
+        try:
+            a = np.asarray(actions, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"actions must be an array of numbers with shape {shape}") from None
+        if a.shape != shape:
+            raise ValueError(f"actions must have shape {shape}, got {a.shape}")
+        if self._design_mode:
+            return self._design_step(a)
+        batch = self._batch
+        assert batch is not None
+        if batch.table.shape[1] == 1:
+            raise RuntimeError("call reset() before step()")
+        obs, out = batch.step(np.ascontiguousarray(a))
+        rewards = out[:, 0].copy()
+        terminated = out[:, 29] > 0.0
+        truncated = out[:, 28] > 0.0
+        infos = self._infos(out)
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
+            pending = self._pending
+            if pending.any():
+                ids = np.flatnonzero(pending)
+                obs[ids] = self._reset_lanes(ids, {})
+                rewards[ids] = 0.0
+                terminated[ids] = False
+                truncated[ids] = False
+                for key in _INFO_KEYS:
+                    infos["_" + key] = ~pending
+            self._pending = terminated | truncated
+            return obs, rewards, terminated, truncated, infos
+        done = terminated | truncated
+        if done.any():
+            ids = np.flatnonzero(done)
+            final_obs = np.full(self.num_envs, None, dtype=object)
+            for i in ids:
+                final_obs[i] = obs[i].copy()
+            final_info = {k: v for k, v in infos.items() if not k.startswith("_")}
+            final_info.update({"_" + k: done.copy() for k in final_info})
+            infos["final_obs"], infos["_final_obs"] = final_obs, done.copy()
+            infos["final_info"], infos["_final_info"] = final_info, done.copy()
+            obs[ids] = self._reset_lanes(ids, {})
+        return obs, rewards, terminated, truncated, infos
+
+    def _infos(self, out: NDArray[np.float64]) -> dict[str, Any]:
+        m = self._ones
+        infos: dict[str, Any] = {
+            "rewards": {"seat_acc": out[:, 1].copy(), "tire_front": out[:, 2].copy(),
+                        "tire_rear": out[:, 3].copy(), "effort": out[:, 4].copy(),
+                        "_seat_acc": m.copy(), "_tire_front": m.copy(), "_tire_rear": m.copy(),
+                        "_effort": m.copy()},
+            "reward_vector": np.negative(out[:, 5:8]),
+            "state": out[:, 17:27].copy(),
+            "travel_limit_hits": out[:, 11].astype(np.int64),
+            "tire_liftoffs": out[:, 12].astype(np.int64),
+            "actuator_force": out[:, 13:15].copy(),
+            "actuator_power": out[:, 8].copy(),
+            "damping": out[:, 15:17].copy(),
+            "t": out[:, 27].copy(),
+        }  # fmt: skip
+        for key in _INFO_KEYS:
+            infos["_" + key] = m.copy()
+        return infos
+
+    def _design_step(self, a: NDArray[np.float64]) -> tuple[NDArray[np.float32], NDArray[np.float64],
+                                                            NDArray[np.bool_], NDArray[np.bool_], dict[str, Any]]:  # fmt: skip
+        if not np.isfinite(a).all():
+            bad = int(np.flatnonzero(~np.isfinite(a).all(axis=1))[0])
+            raise ValueError(f"action of env {bad} is not finite: {a[bad]!r}")
+        if self._roads[0] is None:
+            raise RuntimeError("call reset() before step()")
+        m = self._ones
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._pending.all():
+            # the step after a one-step design episode only resets (action ignored)
+            self._pending[:] = False
+            obs = self._reset_lanes(np.arange(self.num_envs), {})
+            zeros = np.zeros(self.num_envs, dtype=bool)
+            return obs, np.zeros(self.num_envs), zeros, zeros.copy(), {}
+        designs = design_from_unit(np.clip(a, -1.0, 1.0))
+        f = np.empty((self.num_envs, 3))
+        ref = np.empty((self.num_envs, 3))
+        groups: dict[tuple[int, float], list[int]] = {}
+        for i, road in enumerate(self._roads):
+            groups.setdefault((id(road), float(self.speeds[i])), []).append(i)
+        for (_, speed), idx in groups.items():
+            road = self._roads[idx[0]]
+            assert road is not None
+            f[idx] = evaluate_designs(designs[idx], road, speed, self.config.dt, self.config.params)
+            key = (id(road), speed)
+            if key not in self._ref:
+                self._ref = {key: evaluate_designs(np.asarray(DEFAULT_DESIGN), road, speed,
+                                                   self.config.dt, self.config.params)[0]}  # fmt: skip
+            ref[idx] = self._ref[key]
+        norm = f / ref
+        w = np.array(self.config.reward_weights[:3])
+        rewards = -(norm @ w) / w.sum()
+        final = np.clip(norm, 0.0, control.OBS_BOUND).astype(np.float32)
+        terminated = np.ones(self.num_envs, dtype=bool)
+        truncated = np.zeros(self.num_envs, dtype=bool)
+        infos: dict[str, Any] = {"design": designs, "objectives": f, "normalised_objectives": norm,
+                                 "reward_vector": -f, "_design": m.copy(), "_objectives": m.copy(),
+                                 "_normalised_objectives": m.copy(), "_reward_vector": m.copy()}  # fmt: skip
+        if self.autoreset_mode == AutoresetMode.SAME_STEP:
+            final_obs = np.empty(self.num_envs, dtype=object)
+            for i in range(self.num_envs):
+                final_obs[i] = final[i]
+            infos["final_obs"], infos["_final_obs"] = final_obs, m.copy()
+            infos["final_info"] = {k: v for k, v in infos.items() if not k.startswith(("_", "final"))}
+            infos["_final_info"] = m.copy()
+            obs = self._reset_lanes(np.arange(self.num_envs), {})
+        else:
+            obs = final
+            self._pending[:] = True
+        return obs, rewards, terminated, truncated, infos
+
+    # -- misc ---------------------------------------------------------------------------------
+    def evaluate(self, designs: ArrayLike) -> NDArray[np.float64]:
+        """[f1, f2, f3] of designs (n, 6) [physical] on sub-env 0's road (one kernel call)."""
+        road = self._roads[0]
+        if road is None:
+            raise RuntimeError("call reset() before evaluate() (design mode keeps the road)")
+        return evaluate_designs(designs, road, float(self.speeds[0]), self.config.dt, self.config.params)
+
+    def render(self) -> tuple[NDArray[np.uint8], ...] | None:
+        if self.render_mode is None:
+            return None
+        from .render import render_frame
+
+        if self._batch is None:
+            return tuple(render_frame(np.zeros(15), r, 0.0, self.config.params) for r in self._roads if r is not None)
+        states = self._batch.states()
+        k = self._batch.sample_index()
+        frames = []
+        for i in range(self.num_envs):
+            road = self._roads[i]
+            assert road is not None
+            frames.append(render_frame(states[i], road, float(self.speeds[i] * k[i] * self.config.dt), self.config.params))
+        return tuple(frames)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self._roads = [None] * self.num_envs
