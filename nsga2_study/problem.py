@@ -158,6 +158,7 @@ def design_env(settings: EnvSettings) -> Any:
                 dt=settings.dt,
                 road_seed=settings.road_seed,
             ).unwrapped
+            env.reset(seed=settings.road_seed)  # builds env.road (fixed by road_seed)
             _ENV_CACHE[settings] = env
         return env
 
@@ -184,11 +185,9 @@ def evaluate_chunk(X: NDArray[np.float64], settings: EnvSettings) -> NDArray[np.
     independent of the others (one compiled lane per design), so any chunking of
     a population gives bit-identical objectives.
     """
-    X = np.ascontiguousarray(X, dtype=np.float64)
-    # pymoo may produce values a few ulp outside the box after repair; the env checks
-    # the bounds strictly, so pin them (a no-op for every in-box design).
-    np.clip(X, hc.DESIGN_LOWER, hc.DESIGN_UPPER, out=X)
-    return np.asarray(design_env(settings).evaluate(X), dtype=np.float64)
+    # pymoo's operators repair offspring onto the box, so X is inside eqs. (25)-(30)
+    # and the env's bound check passes; no clipping that could desync X and F.
+    return np.asarray(design_env(settings).evaluate(np.ascontiguousarray(X, dtype=np.float64)), dtype=np.float64)
 
 
 # ----------------------------------------------------------------------- Problem

@@ -42,6 +42,8 @@ __all__ = ["QUICK", "Plan", "StudyExistsError", "build_parser", "execute", "main
 #: The --quick profile (the README's default run): every output in a few seconds.
 QUICK = {"pop_size": 60, "generations": 60, "checkpoint_every": 10}
 DEFAULT_CHECKPOINT_EVERY = 100
+#: Files a finished study writes besides its figures, study.json and the checkpoint.
+OUTPUT_NAMES = ("front.csv", "hypervolume.csv", "extremes.csv", "road.csv", "report.md", "result.json")
 
 
 class StudyExistsError(RuntimeError):
@@ -100,8 +102,13 @@ def execute(
 
     ckpt = plan.out / CHECKPOINT_NAME
     if plan.mode == "fresh":
-        if plan.overwrite and ckpt.exists():
-            ckpt.unlink()  # a stale checkpoint must never be resumed into the new study
+        if plan.overwrite:
+            # --overwrite: the old study's checkpoint must never be resumed into the new
+            # one, and its outputs must not pass for the new study's if this run dies
+            from .figures import FIGURE_NAMES
+
+            for name in (CHECKPOINT_NAME, *OUTPUT_NAMES, *FIGURE_NAMES):
+                (plan.out / name).unlink(missing_ok=True)
         run = StudyRun.fresh(plan.settings, client, n_chunks)
         write_study_file(plan.out / STUDY_NAME, plan.settings)
     else:

@@ -253,14 +253,3 @@ def run_generations(
         "pymoo_ms_per_generation": 1e3 * (run.loop_seconds - problem.eval_seconds - run.recorder.seconds
                                           - run.checkpoint_seconds) / n,
     }  # fmt: skip
-
-
-def hypervolume_rows(run: StudyRun) -> list[tuple[Any, ...]]:
-    """Rows of ``hypervolume.csv`` (columns :data:`HV_COLUMNS`)."""
-    return list(run.recorder.rows)
-
-
-def output_paths(out: Path) -> dict[str, Path]:
-    """Names of the files a finished study leaves in ``out``."""
-    names = ["front.csv", "hypervolume.csv", "extremes.csv", "road.csv", "report.md", "result.json"]
-    return {n: out / n for n in names}

@@ -257,3 +257,12 @@ def test_resume_with_other_settings_is_refused_and_changes_nothing(
     after = _snapshot(out)
     for name in ("front.csv", "hypervolume.csv", "extremes.csv", "road.csv", CHECKPOINT_NAME):
         assert after[name] == before[name], name
+
+
+def test_overwrite_replaces_a_study(tmp_path: Path) -> None:
+    out = tmp_path / "study"
+    assert _run(*SMALL, "--seed", "2", "--out", str(out)) == 0
+    old = (out / "front.csv").read_bytes()
+    assert _run(*SMALL, "--seed", "5", "--overwrite", "--out", str(out)) == 0
+    assert (out / "front.csv").read_bytes() != old
+    assert load_checkpoint(out / CHECKPOINT_NAME).settings.seed == 5
