@@ -143,12 +143,8 @@ def design_env(settings: EnvSettings) -> Any:
     with _ENV_LOCK:
         env = _ENV_CACHE.get(settings)
         if env is None:
-            import gymnasium as gym
+            import gymnasium as gym  # halfcar_env registered ENV_ID on import
 
-            if ENV_ID not in gym.registry:  # TODO(study): remove once halfcar_env/env.py lands
-                env = _design_env(settings)
-                _ENV_CACHE[settings] = env
-                return env
             env = gym.make(
                 ENV_ID,
                 mode="design",
@@ -161,21 +157,6 @@ def design_env(settings: EnvSettings) -> Any:
             env.reset(seed=settings.road_seed)  # builds env.road (fixed by road_seed)
             _ENV_CACHE[settings] = env
         return env
-
-
-class _DesignEnvStandIn:
-    """Temporary stand-in for the design-mode env (same evaluate/road/speed/dt/params)."""
-
-    def __init__(self, settings: EnvSettings) -> None:
-        self.road = hc.Road.iso8608(settings.road_classes, settings.segment_length, seed=settings.road_seed)
-        self.speed, self.dt, self.params = settings.speed, settings.dt, hc.VehicleParams()
-
-    def evaluate(self, designs: NDArray[np.float64]) -> NDArray[np.float64]:
-        return hc.evaluate_designs(designs, self.road, self.speed, self.dt, self.params)
-
-
-def _design_env(settings: EnvSettings) -> _DesignEnvStandIn:
-    return _DesignEnvStandIn(settings)
 
 
 def evaluate_chunk(X: NDArray[np.float64], settings: EnvSettings) -> NDArray[np.float64]:

@@ -60,6 +60,7 @@ def test_problem_is_vectorised_and_matches_the_core() -> None:
     X = hc.DESIGN_LOWER + rng.random((7, 6)) * (hc.DESIGN_UPPER - hc.DESIGN_LOWER)
     F = problem.evaluate(X)
     env = design_env(settings)
+    assert type(env).__name__ == "HalfCarRoadEnv" and env.config.mode == "design"  # the real env, unwrapped
     np.testing.assert_array_equal(F, hc.evaluate_designs(X, env.road, env.speed, env.dt, env.params))
     assert problem.eval_calls == 1 and problem.eval_designs == 7
 
