@@ -81,3 +81,14 @@ def test_bad_cluster_requests() -> None:
     with pytest.raises(DistributedError, match="cannot connect"):
         with dask_client(scheduler="tcp://127.0.0.1:1", timeout=1.0):
             pass
+
+
+def test_existing_scheduler_address() -> None:
+    from distributed import LocalCluster
+
+    X = hc.DESIGN_LOWER + np.random.default_rng(2).random((9, 6)) * (hc.DESIGN_UPPER - hc.DESIGN_LOWER)
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None) as cluster:
+        with dask_client(scheduler=cluster.scheduler_address, timeout=10) as client:
+            assert total_threads(client) == 2
+            np.testing.assert_array_equal(chunked_map(_objectives, X, 20.0, client=client), _objectives(X, 20.0))
+        assert len(cluster.scheduler.workers) == 1  # joining never shuts an existing cluster down

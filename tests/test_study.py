@@ -65,6 +65,18 @@ def test_problem_is_vectorised_and_matches_the_core() -> None:
     assert problem.eval_calls == 1 and problem.eval_designs == 7
 
 
+def test_hypervolume_reference_point_bounds_the_design_box() -> None:
+    # The documented claim: every corner of the box evaluates inside the reference box.
+    from itertools import product
+
+    from nsga2_study.study import HV_REFERENCE, objective_scale
+
+    corners = np.array([[hc.DESIGN_UPPER[j] if b[j] else hc.DESIGN_LOWER[j] for j in range(6)]
+                        for b in product((0, 1), repeat=6)])  # fmt: skip
+    F = design_env(EnvSettings()).evaluate(corners)
+    assert np.all(F / objective_scale(StudySettings()) < HV_REFERENCE)
+
+
 def test_settings_validation_messages() -> None:
     with pytest.raises(ValueError, match="pop_size"):
         StudySettings(pop_size=-5)
