@@ -126,6 +126,10 @@ class Controller(ABC):
         """Env kwargs this controller needs on top of a scenario's."""
         return {}
 
+    def incompatibility(self, env_kwargs: Mapping[str, Any]) -> str | None:
+        """Why this controller cannot drive an env made with ``env_kwargs`` (None: it can)."""
+        return None
+
     def reset(self, context: ControlContext | None = None) -> None:
         """Start an episode; ``context`` describes the env (speed may change per reset)."""
         if context is not None:

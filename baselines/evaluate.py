@@ -56,6 +56,9 @@ def compatibility(ctrl: Controller, scenario: Scenario) -> str | None:
         return f"actuator {scenario.actuator!r} (policy: {', '.join(ctrl.actuators)})"
     if ctrl.observation is not None and not ctrl.privileged and ctrl.observation != scenario.observation:
         return f"observation {scenario.observation!r} (policy: {ctrl.observation!r})"
+    reason = ctrl.incompatibility(scenario.kwargs())
+    if reason is not None:
+        return reason
     required = getattr(ctrl, "required_env", None)
     if callable(required):
         kw = {**_env_defaults(), **scenario.kwargs()}

@@ -293,6 +293,11 @@ class LQR(Controller):
             self.name = name
         self.gains: LQRGains | None = None
 
+    def incompatibility(self, env_kwargs: Mapping[str, Any]) -> str | None:
+        if env_kwargs.get("actuator_delay", 0):
+            return "actuator_delay > 0 (not in the LQR design model)"
+        return None
+
     def reset(self, context: ControlContext | None = None) -> None:
         super().reset(context)
         ctx = self.context
@@ -367,6 +372,8 @@ class PreviewLQR(LQR):
         if not self._x_hist or x_now > self._x_hist[-1]:
             self._x_hist.append(x_now)
             self._y_hist.append(float(obs[10]))
+            if len(self._x_hist) > 800:  # keep the last 400 (> one wheelbase at >= 0.8 m/s)
+                del self._x_hist[:400], self._y_hist[:400]
         xs, ys = self._profile(x_now, obs)
         # front wheel at x_now + v tau, rear at x_now - wb + v tau; np.interp holds the
         # ends (the rear's flat lead-in before x = 0, the last preview point beyond)

@@ -195,8 +195,8 @@ def _markdown(meta: Mapping[str, Any], rows_by_split: Mapping[str, Sequence[Poli
         lines += [f"## {title}", ""] + _md_table(rows) + [""]
         skipped = [f"{r.policy}: {', '.join(r.skipped)}" for r in rows if r.skipped]
         if skipped:
-            lines += ["Not run (actuator or observation space differs from the policy's): "
-                      + "; ".join(skipped), ""]  # fmt: skip
+            lines += ["Not run (the scenario's actuator, observation or env settings are not the "
+                      "policy's): " + "; ".join(skipped), ""]  # fmt: skip
     scen = list(next(iter(per_scenario.values()), {}).keys())
     if scen:
         lines += ["## Score by scenario (public seeds, IQM)", "",
