@@ -80,6 +80,21 @@ def paper_comparison_markdown(
         + ("the optimiser finds a design at least as good as the paper's for the paper's own goal."
            if better else "the optimiser did not reach the paper's design on this road (too few generations?)."),
         "",
+        "Each extreme in its own objective, on this road (lower is better):",
+        "",
+        "| point | objective | this study | paper's design | change |",
+        "|---|---|---|---|---|",
+    ]
+    for k, j in (("A", 0), ("B", 1), ("D", 2)):
+        a, b = ours[k]["f"][j], paper_F_ours["ABCD".index(k)][j]
+        out.append(f"| {k} | f{j + 1} | {a:.5g} | {b:.5g} | {100 * (a / b - 1):+.1f} % |")
+    if np.array_equal(ours["K"]["x"], ours["A"]["x"]):
+        gaps = [100 * (ours["A"]["f"][j] / ours[p]["f"][j] - 1) for p, j in (("B", 1), ("D", 2))]
+        out += ["", f"The knee K coincides with A here: the min-f1 design is within {gaps[0]:.1f} % of the "
+                f"best f2 and {gaps[1]:.1f} % of the best f3, while the f2 and f3 extremes pay with a much "
+                "larger f1, so on the front normalised to its own range A is the best compromise."]
+    out += [
+        "",
         "Ratios paper / this road for the paper's designs (1 would be a perfect match):",
         "",
         "| design | f1 | f2 | f3 |",
