@@ -266,8 +266,9 @@ def build_parser() -> argparse.ArgumentParser:
                        help="independent seeds, each in DIR/seed-S; summary with a 95%% CI of the hypervolume")
     p.add_argument("--quick", action="store_true",
                    help="the quick profile: 60 x 60, checkpoint every 10 (explicit options still win)")
-    p.add_argument("--resume", action="store_true", help="continue the study in DIR from its checkpoint")
-    p.add_argument("--overwrite", action="store_true", help="replace a study already in DIR")
+    again = p.add_mutually_exclusive_group()
+    again.add_argument("--resume", action="store_true", help="continue the study in DIR from its checkpoint")
+    again.add_argument("--overwrite", action="store_true", help="replace a study already in DIR")
     p.add_argument("--checkpoint-every", type=_int_at_least(1, "--checkpoint-every"), metavar="K",
                    help=f"checkpoint every K generations (default {DEFAULT_CHECKPOINT_EVERY}; --quick: 10)")
     where = p.add_mutually_exclusive_group()
@@ -290,7 +291,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``python -m nsga2_study``; returns the exit code."""
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.chunks is not None and args.workers is None and args.scheduler is None:
+        parser.error("--chunks only applies with --workers or --scheduler")
     quick = args.quick
     settings_kw = {
         "pop_size": args.pop_size or (QUICK["pop_size"] if quick else 200),

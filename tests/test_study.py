@@ -231,6 +231,8 @@ def test_bad_values_and_unknown_options_exit_nonzero(tmp_path: Path) -> None:
         (["--workers", "0"], "--workers must be >= 1"),
         (["--bogus"], "unrecognized arguments: --bogus"),
         (["--seed", "1", "--seeds", "2,3"], "not allowed with"),
+        (["--resume", "--overwrite"], "not allowed with"),
+        (["--chunks", "3"], "--chunks only applies with --workers"),
     ]:
         r = _cli("run", "--out", str(tmp_path / "x"), *args)
         assert r.returncode == 2, (args, r.stderr)
