@@ -223,20 +223,22 @@ def test_seeds_summary(tmp_path: Path) -> None:
 # -------------------------------------------------------------- bad input
 
 
-def test_bad_values_and_unknown_options_exit_nonzero(tmp_path: Path) -> None:
+def test_bad_values_and_unknown_options_exit_nonzero(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     for args, needle in [
         (["--pop-size", "-5"], "--pop-size must be >= 4"),
         (["--generations", "abc"], "--generations must be an integer"),
         (["--seeds", "1,1"], "must not repeat"),
         (["--workers", "0"], "--workers must be >= 1"),
-        (["--bogus"], "unrecognized arguments: --bogus"),
         (["--seed", "1", "--seeds", "2,3"], "not allowed with"),
         (["--resume", "--overwrite"], "not allowed with"),
         (["--chunks", "3"], "--chunks only applies with --workers"),
     ]:
-        r = _cli("run", "--out", str(tmp_path / "x"), *args)
-        assert r.returncode == 2, (args, r.stderr)
-        assert needle in r.stderr, (args, r.stderr)
+        with pytest.raises(SystemExit) as exc:
+            _run("--out", str(tmp_path / "x"), *args)
+        assert exc.value.code == 2, args
+        assert needle in capsys.readouterr().err, args
+    r = _cli("run", "--out", str(tmp_path / "x"), "--bogus")  # the real process exit code
+    assert r.returncode == 2 and "unrecognized arguments: --bogus" in r.stderr
     assert not (tmp_path / "x").exists()
 
 
