@@ -131,7 +131,15 @@ def run_leaderboard(suite: Suite, controllers: Sequence[Controller], *, client: 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """CLI entry point; returns the exit status."""
-    ap = argparse.ArgumentParser(prog="python -m baselines.leaderboard", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(
+        prog="python -m baselines.leaderboard",
+        description="Score policies against the passive car on a benchmark suite of HalfCarRoad-v0 scenarios.",
+        epilog="policies: passive, skyhook[-onoff], groundhook[-onoff], hybrid[-onoff], lqr, lqr-preview, "
+        "ppo:PATH, sac:PATH, td3:PATH (a baselines.train output directory or model.zip), "
+        "nsga2-knee:PATH, nsga2-min-f1:PATH (an NSGA-II study directory or its extremes.csv). "
+        "SB3 model files are pickles: load them only from trusted places. "
+        "Exit status: 0 ok, 2 bad input, 1 failure while running (no files written).",
+    )
     ap.add_argument("--suite", required=True, help="quick, standard, or a path to a suite .yaml")
     ap.add_argument("--policies", default="passive,skyhook,groundhook,hybrid,lqr",
                     help="comma-separated policy specs (see baselines.policies)")
@@ -139,10 +147,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     g = ap.add_mutually_exclusive_group()
     g.add_argument("--workers", type=int, default=None, help="run on a Dask LocalCluster of N workers")
     g.add_argument("--scheduler", default=None, help="run on the Dask cluster at this address")
-    ap.add_argument("--split", choices=("all", "public", "held_out"), default="all")
+    ap.add_argument("--split", choices=("all", "public", "held_out"), default="all",
+                    help="seed sets to run (default: all; held-out results are reported separately)")
     ap.add_argument("--chunk", type=int, default=4, help="episodes per Dask task")
-    ap.add_argument("--no-plots", action="store_true")
-    ap.add_argument("--no-progress", action="store_true")
+    ap.add_argument("--no-plots", action="store_true", help="skip scores.png, psd.png, traces.png")
+    ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     try:

@@ -233,7 +233,10 @@ def train(cfg: TrainConfig, out: str | Path, *, progress_bar: bool = True, tenso
 
 def main(argv: Sequence[str] | None = None) -> int:
     """CLI entry point; returns the exit status."""
-    ap = argparse.ArgumentParser(prog="python -m baselines.train", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(
+        prog="python -m baselines.train",
+        description="Train a stable-baselines3 agent on HalfCarRoad-v0; saves model.zip, vecnormalize.pkl, config.json.",
+    )
     ap.add_argument("--algo", required=True, choices=ALGOS)
     ap.add_argument("--timesteps", type=int, default=None, help="total env steps (default: n_timesteps of the YAML)")
     ap.add_argument("--seed", type=int, default=0)
@@ -244,7 +247,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--n-envs", type=int, default=None, help="override n_envs of the YAML")
     ap.add_argument("--tensorboard", action="store_true", help="write TensorBoard logs to OUT/tensorboard")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
-    ap.add_argument("--verbose", type=int, default=0)
+    ap.add_argument("--verbose", type=int, default=0, help="SB3 verbosity (0, 1, 2)")
     args = ap.parse_args(argv)
     try:
         hp, hp_file = load_hyperparams(args.algo, args.hyperparams)
