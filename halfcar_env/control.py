@@ -43,12 +43,21 @@ and the reward terms are produced in the same compiled call.
 Lanes live in blocks of :data:`newmark.LANES` (= 16) in a flat per-block buffer
 whose first 40 rows are newmark's layout; the rows below extend it. The block loop
 is a ``prange`` (both cores for large N); N <= 64 uses a serial build of the same
-code, because waking the thread pool costs more than a few blocks of work.
+code, because waking the thread pool costs more than a few blocks of work, and
+larger N picks whichever build has been faster lately (LaneBatch._choose).
+
+Determinism. The block function is compiled without fast-math: with IEEE
+semantics a lane computes the same bits whether LLVM vectorises its loop or not, so
+the serial and the parallel builds, a single env and lane i of a vector env, all
+agree bit for bit (tested). Fast-math ('contract', 'reassoc') would be ~30 % faster
+per substep but lets each build fuse and reorder differently (measured: 1e-9
+drifts between builds within 100 steps).
 """
 
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Sequence
 from typing import Final
 
@@ -101,7 +110,7 @@ L_ROAD, L_K, L_NLEN = 0, 1, 2
 _N_LANE_INTS = 3
 
 # ------------------------------------------------------------------ outputs
-#: Columns of the per-lane output row of :meth:`LaneBatch.step` (float64).
+#: Rows of the (N_OUT, n) float64 output of :meth:`LaneBatch.step`, one column per lane.
 OUT: Final[dict[str, int | slice]] = {
     "reward": 0,
     "r_seat_acc": 1,
@@ -497,31 +506,42 @@ def _block(B, blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, ou
                 queue[i, slot_w, j] = u * fmax
             B[(R_CMD + j) * W + d] = queue[i, slot_r, j]
     for r in range(R_ACC, R_ACC + _N_ACC):
-        for d in range(W):
+        for d in range(nv):
             B[r * W + d] = 0.0
 
     # Gather the interval's road inputs of the block at once, lane-major table rows
     # into a substep-major scratch, so each substep copies 4 contiguous rows into B
     # and the lane loops below touch B only (which keeps them vectorised).
     RB = np.empty(n_sub * 4 * W)
-    if nv < W:
-        RB[:] = 0.0  # padding lanes: no road forcing
+    flat = table.reshape(-1)  # (rows, cap, 4) -> one index per sample and channel
+    cap = table.shape[1]
     for d in range(nv):
         i = lo + d
-        row = lanes[i, L_ROAD]
         k0 = lanes[i, L_K]
         last = lanes[i, L_NLEN] - 1
-        for s in range(n_sub):
-            kk = min(k0 + 1 + s, last)
-            for j in range(4):
-                RB[(s * 4 + j) * W + d] = table[row, kk, j]
+        base = (lanes[i, L_ROAD] * cap + k0 + 1) * 4
+        n_in = min(n_sub, max(last - k0, 0))  # substeps still on the road
+        for s in range(n_in):
+            o = base + 4 * s
+            q = s * 4 * W + d
+            RB[q] = flat[o]
+            RB[q + W] = flat[o + 1]
+            RB[q + 2 * W] = flat[o + 2]
+            RB[q + 3 * W] = flat[o + 3]
+        o = (lanes[i, L_ROAD] * cap + last) * 4
+        for s in range(n_in, n_sub):  # past the end: hold the last sample
+            q = s * 4 * W + d
+            RB[q] = flat[o]
+            RB[q + W] = flat[o + 1]
+            RB[q + 2 * W] = flat[o + 2]
+            RB[q + 3 * W] = flat[o + 3]
 
     for s in range(n_sub):
         for j in range(4):
-            for d in range(W):
+            for d in range(nv):
                 B[(R_ROAD + j) * W + d] = RB[(s * 4 + j) * W + d]
         if semi:
-            for d in range(W):
+            for d in range(nv):
                 cf = B[R_CMD * W + d] + (B[R_ACT * W + d] - B[R_CMD * W + d]) * eta
                 cr = B[(R_CMD + 1) * W + d] + (B[(R_ACT + 1) * W + d] - B[(R_CMD + 1) * W + d]) * eta
                 B[R_ACT * W + d] = cf
@@ -529,9 +549,9 @@ def _block(B, blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, ou
                 B[(ROW_DAMP + 1) * W + d] = cf
                 B[(ROW_DAMP + 2) * W + d] = cr
             if s == 0 or eta > 0.0:  # the damping changed: new K_hat^-1
-                for d in range(W):
+                for d in range(nv):
                     _woodbury(B, d, a, b, a1)
-            for d in range(W):
+            for d in range(nv):
                 F_tf = k_tf * B[R_ROAD * W + d] + c_tf * B[(R_ROAD + 1) * W + d]  # eq. (13)
                 F_tr = k_tr * B[(R_ROAD + 2) * W + d] + c_tr * B[(R_ROAD + 3) * W + d]
                 _lane_step(B, d, veh, nm, 0.0, 0.0, F_tf, F_tr)
@@ -542,7 +562,7 @@ def _block(B, blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, ou
                 u_r = -cr * (B[6 * W + d] + b * B[7 * W + d] - B[9 * W + d])
                 _accumulate(B, d, veh, kt, u_f, u_r, lim)
         else:
-            for d in range(W):
+            for d in range(nv):
                 u_f = B[R_CMD * W + d] + (B[R_ACT * W + d] - B[R_CMD * W + d]) * eta
                 u_r = B[(R_CMD + 1) * W + d] + (B[(R_ACT + 1) * W + d] - B[(R_CMD + 1) * W + d]) * eta
                 B[R_ACT * W + d] = u_f
@@ -571,26 +591,26 @@ def _block(B, blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, ou
         B[R_EP * W + d] += hits
         B[(R_EP + 1) * W + d] += lifts
         r_acc, r_f, r_r, r_u = _reward(m_acc2, m_ef2, m_er2, m_eff, c[_C_WACC], c[_C_WF], c[_C_WR], c[_C_WU], fmax)
-        o = out[i]
-        o[0] = r_acc + r_f + r_r + r_u
-        o[1], o[2], o[3], o[4] = r_acc, r_f, r_r, r_u
-        o[5], o[6], o[7] = m_acc2, m_ef2, m_er2
-        o[8] = B[A + 3 * W] * inv
-        o[9], o[10] = hits, lifts
-        o[11], o[12] = B[R_EP * W + d], B[(R_EP + 1) * W + d]
+        # out is (N_OUT, n): each quantity one contiguous row for the vector env's infos
+        out[0, i] = r_acc + r_f + r_r + r_u
+        out[1, i], out[2, i], out[3, i], out[4, i] = r_acc, r_f, r_r, r_u
+        out[5, i], out[6, i], out[7, i] = m_acc2, m_ef2, m_er2
+        out[8, i] = B[A + 3 * W] * inv
+        out[9, i], out[10, i] = hits, lifts
+        out[11, i], out[12, i] = B[R_EP * W + d], B[(R_EP + 1) * W + d]
         if semi:
             cf, cr = B[R_ACT * W + d], B[(R_ACT + 1) * W + d]
-            o[13] = -cf * (B[6 * W + d] - a * B[7 * W + d] - B[8 * W + d])
-            o[14] = -cr * (B[6 * W + d] + b * B[7 * W + d] - B[9 * W + d])
-            o[15], o[16] = cf, cr
+            out[13, i] = -cf * (B[6 * W + d] - a * B[7 * W + d] - B[8 * W + d])
+            out[14, i] = -cr * (B[6 * W + d] + b * B[7 * W + d] - B[9 * W + d])
+            out[15, i], out[16, i] = cf, cr
         else:
-            o[13], o[14] = B[R_ACT * W + d], B[(R_ACT + 1) * W + d]
-            o[15], o[16] = B[(ROW_DAMP + 1) * W + d], B[(ROW_DAMP + 2) * W + d]  # passive
+            out[13, i], out[14, i] = B[R_ACT * W + d], B[(R_ACT + 1) * W + d]
+            out[15, i], out[16, i] = B[(ROW_DAMP + 1) * W + d], B[(ROW_DAMP + 2) * W + d]  # passive
         for j in range(10):
-            o[17 + j] = B[j * W + d]
-        o[27] = k * c[_C_DT]
-        o[28] = 1.0 if k + n_sub > n_len - 1 else 0.0
-        o[29] = 1.0 if (c[_C_TERM] > 0.0 and hits + lifts > 0.0) else 0.0
+            out[17 + j, i] = B[j * W + d]
+        out[27, i] = k * c[_C_DT]
+        out[28, i] = 1.0 if k + n_sub > n_len - 1 else 0.0
+        out[29, i] = 1.0 if (c[_C_TERM] > 0.0 and hits + lifts > 0.0) else 0.0
         _write_obs(B, d, c, table, lanes[i, L_ROAD], k, n_len, vdt[i], obs, i)
 
 
@@ -722,24 +742,35 @@ class LaneBatch:
         self.head = 0
         self.cmd0 = np.asarray(cmd0, dtype=np.float64)
         self.table = np.zeros((1, 1, 4), dtype=np.float32)
-        self._out = np.zeros((self.n_lanes, N_OUT))
+        # (N_OUT, n) rows padded by 8 lanes: a row stride that is a multiple of 4 kB
+        # maps every quantity of a lane to the same L1 set (measured: +60 ns a lane)
+        self._out = np.zeros((N_OUT, self.n_lanes + 8))[:, : self.n_lanes]
+        # running wall time [s] of the (serial, parallel) builds; None: always serial
+        self._cost: list[float] | None = [0.0, 0.0] if self.n_lanes > self.PARALLEL_MIN_LANES else None
+        self._calls = 0
+        self._timed = [0, 0]
         coef = np.asarray(coef, dtype=np.float64)
         if coef.ndim == 1:
             coef = np.repeat(coef[:, None], self.n_lanes, axis=1)
-        # Padding lanes of the last block get lane 0's coefficients and stay at rest
-        # (zero state, zero forcing), so they never produce NaN or denormals.
+        # Padding lanes of the last block are never stepped; they get lane 0's
+        # coefficients only so that every row of a block holds valid numbers.
         pad = np.arange(self.n_lanes, n_blocks * LANES)
         _set_coefficients_kernel(self.blocks, np.arange(self.n_lanes), np.ascontiguousarray(coef))
         if pad.size:
             _set_coefficients_kernel(self.blocks, pad, np.ascontiguousarray(np.repeat(coef[:, :1], pad.size, 1)))
-        for i in pad:
-            blk, d = divmod(int(i), LANES)
-            self.blocks[blk].reshape(CROWS, LANES)[R_ACT:R_ACT + 2, d] = self.cmd0
-            self.blocks[blk].reshape(CROWS, LANES)[R_CMD:R_CMD + 2, d] = self.cmd0
-            if self.consts[_C_SEMI] > 0:
-                self.blocks[blk].reshape(CROWS, LANES)[ROW_DAMP + 1:ROW_DAMP + 3, d] = self.cmd0
 
     # ---- roads
+    def __getstate__(self) -> dict[str, object]:
+        state = self.__dict__.copy()
+        state["_out"] = np.ascontiguousarray(self._out)  # the padding is not pickled
+        return state
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        self.__dict__.update(state)
+        out = np.zeros((N_OUT, self.n_lanes + 8))[:, : self.n_lanes]
+        out[:] = state["_out"]
+        self._out = out
+
     def allocate_table(self, n_rows: int, n_max: int) -> None:
         """Grow the float32 road table to at least (n_rows, n_max, 4), keeping its rows."""
         rows, cap = self.table.shape[0], self.table.shape[1]
@@ -784,18 +815,49 @@ class LaneBatch:
     def step(self, actions: NDArray[np.float64]) -> tuple[NDArray[np.float32], NDArray[np.float64]]:
         """Advance every lane one control interval under ``actions`` (n, 2) float64.
 
-        Returns (obs (n, obs_dim) float32, fresh; out (n, N_OUT), a buffer reused by
-        the next call, columns in :data:`OUT`). Raises ValueError for a non-finite
+        Returns (obs (n, obs_dim) float32, fresh; out (N_OUT, n), a buffer reused by
+        the next call, rows in :data:`OUT`). Raises ValueError for a non-finite
         action (before any state changes).
         """
         obs = np.empty((self.n_lanes, self.obs_dim), dtype=np.float32)
-        fn = _interval_parallel if self.n_lanes > self.PARALLEL_MIN_LANES else _interval_serial
+        use_par = self._choose()
+        fn = _interval_parallel if use_par else _interval_serial
+        t0 = time.perf_counter()
         bad = fn(self.blocks, self.consts, self.table, self.lanes, self.vdt, actions, self.queue,
                  self.head, obs, self._out)  # fmt: skip
         if bad >= 0:
             raise ValueError(f"action of env {bad} is not finite: {actions[bad]!r}; actions must be finite numbers in [-1, 1]")
+        if self._cost is not None:
+            j = 1 if use_par else 0
+            dt = time.perf_counter() - t0
+            n = self._timed[j]
+            self._timed[j] = n + 1
+            if n == 1:  # the first call of a build may include loading or compiling it
+                self._cost[j] = dt
+            elif n > 1:
+                self._cost[j] = 0.9 * self._cost[j] + 0.1 * dt
         self.head += 1
         return obs, self._out
+
+    def _choose(self) -> bool:
+        """Parallel or serial build for this call (both give bit-identical results).
+
+        Small batches always run serially. Large ones keep a running mean of the wall
+        time of each build and take the cheaper, re-timing the other now and then
+        (every 64 calls, less often the slower it was, at most every 4096): on a busy
+        machine (other processes, torch threads) a fork-join region can wait
+        milliseconds for a descheduled worker, and the serial build then wins.
+        """
+        if self._cost is None:
+            return False
+        self._calls += 1
+        ser, par = self._cost
+        if min(self._timed) < 2:
+            return self._timed[1] < 2  # time each build twice first
+        cheaper_par = par <= ser
+        ratio = max(ser, par) / min(ser, par)
+        period = 64 * int(min(64.0, max(1.0, ratio)))
+        return cheaper_par if self._calls % period else not cheaper_par
 
     def states(self) -> NDArray[np.float64]:
         """x, v, a of every lane, shape (n, 15) [SI]."""

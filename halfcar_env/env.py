@@ -549,7 +549,7 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
         if self._batch is None or self.road is None:
             raise RuntimeError("call reset() before step()")
         obs2, out = self._batch.step(a.reshape(1, 2))
-        o = out[0]
+        o = out[:, 0]
         v = o.tolist()
         info = {
             "rewards": {"seat_acc": v[1], "tire_front": v[2], "tire_rear": v[3], "effort": v[4]},

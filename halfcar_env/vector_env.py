@@ -180,9 +180,9 @@ class HalfCarRoadVectorEnv(VectorEnv):
         if batch.table.shape[1] == 1:
             raise RuntimeError("call reset() before step()")
         obs, out = batch.step(np.ascontiguousarray(a))
-        rewards = out[:, 0].copy()
-        terminated = out[:, 29] > 0.0
-        truncated = out[:, 28] > 0.0
+        rewards = out[0].copy()
+        terminated = out[29] > 0.0
+        truncated = out[28] > 0.0
         infos = self._infos(out)
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             pending = self._pending
@@ -210,23 +210,22 @@ class HalfCarRoadVectorEnv(VectorEnv):
         return obs, rewards, terminated, truncated, infos
 
     def _infos(self, out: NDArray[np.float64]) -> dict[str, Any]:
-        m = self._ones
+        m = self._ones.copy()  # one all-True mask shared by this step's keys
         infos: dict[str, Any] = {
-            "rewards": {"seat_acc": out[:, 1].copy(), "tire_front": out[:, 2].copy(),
-                        "tire_rear": out[:, 3].copy(), "effort": out[:, 4].copy(),
-                        "_seat_acc": m.copy(), "_tire_front": m.copy(), "_tire_rear": m.copy(),
-                        "_effort": m.copy()},
-            "reward_vector": np.negative(out[:, 5:8]),
-            "state": out[:, 17:27].copy(),
-            "travel_limit_hits": out[:, 11].astype(np.int64),
-            "tire_liftoffs": out[:, 12].astype(np.int64),
-            "actuator_force": out[:, 13:15].copy(),
-            "actuator_power": out[:, 8].copy(),
-            "damping": out[:, 15:17].copy(),
-            "t": out[:, 27].copy(),
+            "rewards": {"seat_acc": out[1].copy(), "tire_front": out[2].copy(),
+                        "tire_rear": out[3].copy(), "effort": out[4].copy(),
+                        "_seat_acc": m, "_tire_front": m, "_tire_rear": m, "_effort": m},
+            "reward_vector": np.negative(out[5:8].T),
+            "state": out[17:27].T.copy(),
+            "travel_limit_hits": out[11].astype(np.int64),
+            "tire_liftoffs": out[12].astype(np.int64),
+            "actuator_force": out[13:15].T.copy(),
+            "actuator_power": out[8].copy(),
+            "damping": out[15:17].T.copy(),
+            "t": out[27].copy(),
         }  # fmt: skip
         for key in _INFO_KEYS:
-            infos["_" + key] = m.copy()
+            infos["_" + key] = m
         return infos
 
     def _design_step(self, a: NDArray[np.float64]) -> tuple[NDArray[np.float32], NDArray[np.float64],

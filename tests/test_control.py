@@ -1,0 +1,329 @@
+"""The control-interval driver against the core kernel and a dense textbook reference."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from reference import dense_newmark
+
+import halfcar_env as hc
+from halfcar_env import control as C
+from halfcar_env import newmark
+from halfcar_env.env import EnvConfig
+
+P = hc.VehicleParams()
+X = np.asarray(hc.DEFAULT_DESIGN)
+DT = 1e-3
+SPEED = 24.4
+
+
+def short_road(seed: int = 3) -> hc.Road:
+    return hc.Road.iso8608("ABC", [10.0, 10.0, 10.0], seed=seed)
+
+
+def make_batch(n: int = 1, road: hc.Road | None = None, **kwargs) -> tuple[C.LaneBatch, EnvConfig]:
+    kwargs.setdefault("observation", "full_state")
+    cfg = EnvConfig.from_kwargs(road_seed=0, **kwargs)
+    b = cfg.make_batch(n)
+    road = road or short_road()
+    for i in range(n):
+        b.load_road([i], road, cfg.speed, cfg.dt, P.wheelbase, row=i)
+    b.reset(np.arange(n), C.equilibrium(X, P, b.road_start(np.arange(n))))
+    return b, cfg
+
+
+def rollout(b: C.LaneBatch, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Obs (steps, n, obs) and outputs (steps, N_OUT, n) under actions (steps, n, 2)."""
+    obs, outs = [], []
+    for a in actions:
+        o, out = b.step(np.ascontiguousarray(a, dtype=np.float64))
+        obs.append(o)
+        outs.append(out.copy())
+    return np.array(obs), np.array(outs)
+
+
+def road_table(b: C.LaneBatch, lane: int = 0) -> np.ndarray:
+    return b.table[b.lanes[lane, C.L_ROAD], : b.lanes[lane, C.L_NLEN]].astype(np.float64)
+
+
+def dense_reference(table: np.ndarray, n_steps: int, C_mat: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Dense Newmark on the float32 road with constant actuator forces u from t_1 on."""
+    M, K = hc.mass_matrix(P), hc.stiffness_matrix(X, P)[0]
+    F = np.zeros((n_steps, 5))
+    F[:, 3] = P.k_tf * table[:n_steps, 0] + P.c_tf * table[:n_steps, 1]  # eq. (13)
+    F[:, 4] = P.k_tr * table[:n_steps, 2] + P.c_tr * table[:n_steps, 3]
+    F[1:] += hc.actuator_matrix(P) @ u
+    x0 = C.equilibrium(X, P, table[:1])[:, 0]
+    return dense_newmark(M, C_mat, K, F, x0[:5], x0[5:10], DT)
+
+
+# ---------------------------------------------------------------------- roads
+
+
+@pytest.mark.parametrize("speed", [24.4, 7.3, 41.0])
+def test_sample_road_matches_road_sample(speed: float) -> None:
+    for road in (short_road(1), hc.Road.from_samples([0.0, 0.7, 1.1, 3.0, 9.5, 12.0], [0, 0.01, -0.02, 0.0, 0.03, 0.01])):
+        ri = road.sample(speed, DT, P.wheelbase)
+        ref = np.stack([ri.z_front, ri.zd_front, ri.z_rear, ri.zd_rear], axis=1)
+        got = C.sample_road(road, speed, DT, P.wheelbase, out=np.empty((ref.shape[0] + 5, 4)))
+        assert got.shape == ref.shape
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-15)
+        f32 = C.sample_road(road, speed, DT, P.wheelbase)
+        assert f32.dtype == np.float32
+        np.testing.assert_allclose(f32, ref, rtol=1e-6, atol=1e-9)
+
+
+def test_sample_road_rejects_small_buffer() -> None:
+    with pytest.raises(ValueError, match="out must have shape"):
+        C.sample_road(short_road(), SPEED, DT, P.wheelbase, out=np.empty((10, 4)))
+
+
+# ---------------------------------------------------------------------- dynamics
+
+
+def test_zero_action_matches_simulate() -> None:
+    """Passive car: the control driver and the population kernel agree (float32 road)."""
+    road = short_road()
+    b, cfg = make_batch(1, road)
+    n_steps = (b.lanes[0, C.L_NLEN] - 1) // cfg.n_sub
+    _, outs = rollout(b, np.zeros((n_steps, 1, 2)))
+    sim = hc.simulate(X, road)
+    ref = np.concatenate([sim.z, sim.zd]).T[cfg.n_sub :: cfg.n_sub][:n_steps]
+    got = outs[:, C.OUT["state"], 0]
+    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-6 * np.abs(ref).max())
+    # interval means of the paper's signals (eqs. 22-24) from the same samples
+    acc2 = (sim.zdd[0, 1 : 1 + cfg.n_sub] ** 2).mean()
+    np.testing.assert_allclose(outs[0, C.OUT["mean_acc2"], 0], acc2, rtol=1e-4)
+    ef = (sim.tire_deflection_front[1 : 1 + cfg.n_sub] ** 2).mean()
+    np.testing.assert_allclose(outs[0, C.OUT["mean_tire_front2"], 0], ef, rtol=1e-4)
+
+
+def test_active_constant_force_matches_dense_newmark() -> None:
+    b, cfg = make_batch(1, actuator="active")
+    u = np.array([0.3, -0.7])
+    table = road_table(b)
+    n_int = (table.shape[0] - 1) // cfg.n_sub
+    x, v, a = dense_reference(table, n_int * cfg.n_sub + 1, hc.damping_matrix(X, P)[0], u * cfg.max_force)
+    _, outs = rollout(b, np.tile(u, (n_int, 1, 1)))
+    ref = np.concatenate([x, v], axis=1)[cfg.n_sub :: cfg.n_sub]
+    got = outs[:, C.OUT["state"], 0]
+    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-10 * np.abs(ref).max())
+    np.testing.assert_array_equal(outs[:, C.OUT["force"], 0], np.tile(u * cfg.max_force, (n_int, 1)))
+    # mean power u . d(deflection)/dt over the first interval's samples 1..n_sub
+    rate = np.stack([v[:, 1] - P.a * v[:, 2] - v[:, 3], v[:, 1] + P.b * v[:, 2] - v[:, 4]], axis=1)
+    power = (rate[1 : 1 + cfg.n_sub] @ (u * cfg.max_force)).mean()
+    np.testing.assert_allclose(outs[0, C.OUT["mean_power"], 0], power, rtol=1e-9)
+
+
+def test_semi_active_constant_damping_matches_dense_newmark() -> None:
+    """Validates the in-kernel rank-2 update of K_hat^-1 for the new dampers."""
+    b, cfg = make_batch(1, actuator="semi_active")
+    c_f, c_r = 2000.0, 6000.0
+    act = np.array([2 * (c_f - cfg.c_min) / (cfg.c_max - cfg.c_min) - 1, 2 * (c_r - cfg.c_min) / (cfg.c_max - cfg.c_min) - 1])
+    Xs = X.copy()
+    Xs[3], Xs[5] = c_f, c_r
+    table = road_table(b)
+    n_int = (table.shape[0] - 1) // cfg.n_sub
+    x, v, _ = dense_reference(table, n_int * cfg.n_sub + 1, hc.damping_matrix(Xs, P)[0], np.zeros(2))
+    _, outs = rollout(b, np.tile(act, (n_int, 1, 1)))
+    ref = np.concatenate([x, v], axis=1)[cfg.n_sub :: cfg.n_sub]
+    np.testing.assert_allclose(outs[:, C.OUT["state"], 0], ref, rtol=0, atol=1e-10 * np.abs(ref).max())
+    np.testing.assert_allclose(outs[-1, C.OUT["damping"], 0], [c_f, c_r], rtol=1e-14)
+
+
+def test_woodbury_inverse_matches_numpy() -> None:
+    cfg = EnvConfig.from_kwargs(actuator="semi_active", road_seed=0)
+    b = cfg.make_batch(3)
+    rng = np.random.default_rng(0)
+    nm = newmark.newmark_constants(DT)
+    for lane in range(3):
+        c_f, c_r = rng.uniform(cfg.c_min, cfg.c_max, 2)
+        blk = b.blocks[0].reshape(C.CROWS, C.LANES)
+        blk[newmark.ROW_DAMP + 1, lane], blk[newmark.ROW_DAMP + 2, lane] = c_f, c_r
+        C._woodbury(b.blocks[0], lane, P.a, P.b, nm[1])
+        Xs = X.copy()
+        Xs[3], Xs[5] = c_f, c_r
+        K_hat = hc.stiffness_matrix(Xs, P)[0] + nm[1] * hc.damping_matrix(Xs, P)[0] + nm[0] * hc.mass_matrix(P)
+        ref = np.linalg.inv(K_hat)
+        packed = blk[newmark.ROW_KINV : newmark.ROW_KINV + 15, lane]
+        np.testing.assert_allclose(packed, [ref[i, j] for i, j in newmark._UPPER], rtol=1e-10, atol=1e-18)
+
+
+def test_actuator_lag_first_order() -> None:
+    lag = 0.02
+    b, cfg = make_batch(1, actuator_lag=lag)
+    _, outs = rollout(b, np.ones((5, 1, 2)))
+    k = np.arange(1, 6) * cfg.n_sub
+    expected = cfg.max_force * (1.0 - np.exp(-k * cfg.dt / lag))  # F_k = F (1 - e^{-k dt/lag})
+    np.testing.assert_allclose(outs[:, C.OUT["force"], 0][:, 0], expected, rtol=1e-12)
+
+
+def test_actuator_delay_shifts_commands() -> None:
+    b, cfg = make_batch(1, actuator_delay=2)
+    acts = np.array([[[0.1, -0.2]], [[0.3, 0.4]], [[-0.5, 0.6]], [[0.7, -0.8]], [[0.0, 0.0]]])
+    _, outs = rollout(b, acts)
+    applied = outs[:, C.OUT["force"], 0] / cfg.max_force
+    np.testing.assert_allclose(applied[:2], 0.0)
+    np.testing.assert_allclose(applied[2:], acts[:3, 0], rtol=1e-15)
+
+
+def test_semi_active_clips_and_delay_holds_passive_damping() -> None:
+    b, cfg = make_batch(1, actuator="semi_active", actuator_delay=1)
+    _, outs = rollout(b, np.array([[[5.0, -9.0]], [[0.0, 0.0]]]))
+    np.testing.assert_allclose(outs[0, C.OUT["damping"], 0], np.clip(X[[3, 5]], cfg.c_min, cfg.c_max))
+    np.testing.assert_allclose(outs[1, C.OUT["damping"], 0], [cfg.c_max, cfg.c_min])
+
+
+def test_reward_terms_match_reference_function() -> None:
+    b, cfg = make_batch(2, reward_weights={"seat_acc": 2.0, "effort": 0.3})
+    _, outs = rollout(b, np.random.default_rng(1).uniform(-1, 1, (6, 2, 2)))
+    for out in outs:  # lag 0: the force is constant over an interval, so is the effort
+        eff = 0.5 * ((out[C.OUT["force"]] ** 2).sum(axis=0))
+        terms = C.reward_terms(out[5], out[6], out[7], eff, cfg.reward_weights, cfg.max_force)
+        np.testing.assert_allclose(out[1:5].T, terms, rtol=1e-12)
+        np.testing.assert_allclose(out[0], terms.sum(axis=1), rtol=1e-12)
+
+
+def test_travel_limit_and_liftoff_counts_match_recount() -> None:
+    """Counts per substep and per suspension/tire, recounted from a dense reference."""
+    lim = 0.004
+    force = 3.0e4  # pulls both wheels up hard (negative extends = compresses): lift-off
+    b, cfg = make_batch(1, max_force=force, travel_limit=lim)
+    u = np.array([-1.0, -1.0])
+    table = road_table(b)
+    n_int = 8
+    x, v, _ = dense_reference(table, n_int * cfg.n_sub + 1, hc.damping_matrix(X, P)[0], u * force)
+    _, outs = rollout(b, np.tile(u, (n_int, 1, 1)))
+    defl = np.stack([x[:, 1] - P.a * x[:, 2] - x[:, 3], x[:, 1] + P.b * x[:, 2] - x[:, 4]], axis=1)[1:]
+    L_f, L_r = P.static_wheel_loads
+    tire_f = L_f + P.k_tf * (table[1 : len(x), 0] - x[1:, 3]) + P.c_tf * (table[1 : len(x), 1] - v[1:, 3])
+    tire_r = L_r + P.k_tr * (table[1 : len(x), 2] - x[1:, 4]) + P.c_tr * (table[1 : len(x), 3] - v[1:, 4])
+    hits = (np.abs(defl) > lim).sum()
+    lifts = (tire_f < 0).sum() + (tire_r < 0).sum()
+    assert hits > 0 and lifts > 0
+    assert outs[-1, C.OUT["episode_hits"], 0] == hits
+    assert outs[-1, C.OUT["episode_liftoffs"], 0] == lifts
+    assert outs[:, C.OUT["hits"], 0].sum() == hits
+
+
+def test_terminate_flag_only_when_enabled() -> None:
+    for term in (False, True):
+        b, _ = make_batch(1, max_force=3.0e4, travel_limit=0.004, terminate_on_limit=term)
+        _, outs = rollout(b, np.full((4, 1, 2), -1.0))
+        assert (outs[:, C.OUT["terminated"], 0] > 0).any() == term
+
+
+def test_truncation_and_time() -> None:
+    b, cfg = make_batch(1)
+    n = int(b.lanes[0, C.L_NLEN])
+    n_int = (n - 1) // cfg.n_sub
+    _, outs = rollout(b, np.zeros((n_int, 1, 2)))
+    trunc = outs[:, C.OUT["truncated"], 0]
+    assert trunc[-1] == 1.0 and not trunc[:-1].any()
+    np.testing.assert_allclose(outs[:, C.OUT["t"], 0], np.arange(1, n_int + 1) * cfg.control_dt, rtol=1e-12)
+
+
+def test_non_finite_action_raises_before_any_change() -> None:
+    b, _ = make_batch(2)
+    before = b.blocks.copy(), b.lanes.copy(), b.head
+    with pytest.raises(ValueError, match="action of env 1 is not finite"):
+        b.step(np.array([[0.0, 0.0], [np.nan, 0.0]]))
+    np.testing.assert_array_equal(b.blocks, before[0])
+    np.testing.assert_array_equal(b.lanes, before[1])
+    assert b.head == before[2]
+
+
+# ---------------------------------------------------------------------- observations
+
+
+def test_sensor_observation_from_state() -> None:
+    road = short_road()
+    bs, _ = make_batch(1, road, observation="sensors")
+    bf, _ = make_batch(1, road, observation="full_state")
+    rng = np.random.default_rng(2)
+    acts = rng.uniform(-1, 1, (20, 1, 2))
+    obs_s, _ = rollout(bs, acts)
+    _, outs = rollout(bf, acts)
+    states = bf.states()[0]  # last step: x, v, a
+    x, v, acc = states[:5], states[5:10], states[10:15]
+    a, b = P.a, P.b
+    phys = np.array([
+        acc[0], acc[1] - a * acc[2], acc[1] + b * acc[2],
+        x[1] - a * x[2] - x[3], x[1] + b * x[2] - x[4],
+        v[1] - a * v[2] - v[3], v[1] + b * v[2] - v[4],
+        v[1] - a * v[2], v[1] + b * v[2], acc[3], acc[4],
+    ])  # fmt: skip
+    _, scales = C.observation_layout("sensors", 0)
+    np.testing.assert_allclose(obs_s[-1, 0], (phys / scales).astype(np.float32), rtol=1e-6, atol=1e-7)
+    np.testing.assert_allclose(outs[-1, C.OUT["state"], 0], states[:10], rtol=0, atol=0)
+
+
+def test_full_state_and_preview_observation() -> None:
+    road = short_road()
+    dist, points = 2.44, 4  # 0.61 m apart = 25 samples at 24.4 m/s and 1 ms: exact table values
+    b, cfg = make_batch(1, road, observation="full_state", preview_distance=dist, preview_points=points)
+    obs, _ = rollout(b, np.zeros((7, 1, 2)))
+    table = road_table(b)
+    k = 7 * cfg.n_sub
+    np.testing.assert_array_equal(obs[-1, 0, 10:14], table[k].astype(np.float32))
+    offs = np.rint(np.arange(1, points + 1) * dist / points / (SPEED * DT)).astype(int)
+    np.testing.assert_allclose(obs[-1, 0, 14:], (table[k + offs, 0] - table[k, 0]).astype(np.float32), rtol=1e-5, atol=1e-9)
+    # against the road itself (linear interpolation of the samples; here exact nodes)
+    x = SPEED * k * DT
+    np.testing.assert_allclose(obs[-1, 0, 14:], road.height(x + np.arange(1, points + 1) * dist / points) - road.height(x), atol=1e-6)
+
+
+def test_preview_holds_road_end() -> None:
+    b, cfg = make_batch(1, observation="full_state", preview_distance=50.0, preview_points=3)
+    obs, _ = rollout(b, np.zeros((3, 1, 2)))
+    table = road_table(b)
+    np.testing.assert_allclose(obs[-1, 0, -1], np.float32(table[-1, 0] - table[3 * cfg.n_sub, 0]), rtol=1e-5)
+
+
+# ---------------------------------------------------------------------- batches
+
+
+@pytest.mark.parametrize("actuator", ["active", "semi_active"])
+def test_lanes_are_independent_and_builds_bit_identical(actuator: str) -> None:
+    """Lane i of a 70-lane batch (serial and parallel builds) == a 1-lane batch, bit for bit."""
+    n, steps = 70, 60
+    rng = np.random.default_rng(4)
+    acts = rng.uniform(-1.3, 1.3, (steps, n, 2))
+    roads = [short_road(s) for s in (5, 6)]
+    kw = dict(actuator=actuator, actuator_lag=0.015, actuator_delay=2, observation="sensors", preview_distance=1.0)
+
+    def batch(m: int, lanes: list[int]) -> C.LaneBatch:
+        b, _ = make_batch(m, roads[0], **kw)
+        for j, lane in enumerate(lanes):
+            b.load_road([j], roads[lane % 2], SPEED, DT, P.wheelbase, row=j)
+        b.reset(np.arange(m), C.equilibrium(X, P, b.road_start(np.arange(m))))
+        return b
+
+    results = {}
+    for build in ("serial", "parallel"):
+        b = batch(n, list(range(n)))
+        fn = C._interval_serial if build == "serial" else C._interval_parallel
+        obs_all, out_all = [], []
+        for a in acts:
+            obs = np.empty((n, b.obs_dim), np.float32)
+            assert fn(b.blocks, b.consts, b.table, b.lanes, b.vdt, a, b.queue, b.head, obs, b._out) == -1
+            b.head += 1
+            obs_all.append(obs)
+            out_all.append(b._out.copy())
+        results[build] = (np.array(obs_all), np.array(out_all))
+    np.testing.assert_array_equal(results["serial"][0], results["parallel"][0])
+    np.testing.assert_array_equal(results["serial"][1], results["parallel"][1])
+    for lane in (0, 17, 69):
+        b1 = batch(1, [lane])
+        obs1, out1 = rollout(b1, acts[:, lane : lane + 1])
+        np.testing.assert_array_equal(obs1[:, 0], results["serial"][0][:, lane])
+        np.testing.assert_array_equal(out1[:, :, 0], results["serial"][1][:, :, lane])
+
+
+def test_batch_chooses_builds_adaptively() -> None:
+    b, _ = make_batch(80)
+    for _ in range(8):
+        b.step(np.zeros((80, 2)))
+    assert b._timed[0] >= 2 and b._timed[1] >= 2
+    small, _ = make_batch(3)
+    assert small._cost is None
