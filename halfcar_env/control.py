@@ -46,12 +46,12 @@ is a ``prange`` (both cores for large N); N <= 64 uses a serial build of the sam
 code, because waking the thread pool costs more than a few blocks of work, and
 larger N picks whichever build has been faster lately (LaneBatch._choose).
 
-Determinism. The block function is compiled without fast-math: with IEEE
-semantics a lane computes the same bits whether LLVM vectorises its loop or not, so
-the serial and the parallel builds, a single env and lane i of a vector env, all
-agree bit for bit (tested). Fast-math ('contract', 'reassoc') would be ~30 % faster
-per substep but lets each build fuse and reorder differently (measured: 1e-9
-drifts between builds within 100 steps).
+Determinism. The block function allows FMA contraction but no reassociation
+(fastmath={'contract'}): a lane then gets the same bits whether LLVM vectorises its
+loop or runs the scalar remainder, so the serial and parallel builds, a single env
+and lane i of a vector env all agree bit for bit (tested). Full fast-math (with
+'reassoc') was ~10 % faster per substep but let each build reorder differently
+(measured: 1e-9 drifts between builds within 100 steps).
 """
 
 from __future__ import annotations
@@ -77,6 +77,7 @@ __all__ = [
     "OBSERVATIONS",
     "OBS_BOUND",
     "OUT",
+    "VEC",
     "REWARD_SCALES",
     "SENSOR_NAMES",
     "SENSOR_SCALES",
@@ -110,8 +111,8 @@ L_ROAD, L_K, L_NLEN = 0, 1, 2
 _N_LANE_INTS = 3
 
 # ------------------------------------------------------------------ outputs
-#: Rows of the (N_OUT, n) float64 output of :meth:`LaneBatch.step`, one column per lane.
-OUT: Final[dict[str, int | slice]] = {
+#: Rows of the (N_OUT, n) float64 per-lane scalars of :meth:`LaneBatch.step`.
+OUT: Final[dict[str, int]] = {
     "reward": 0,
     "r_seat_acc": 1,
     "r_tire_front": 2,
@@ -125,14 +126,19 @@ OUT: Final[dict[str, int | slice]] = {
     "liftoffs": 10,  # tire lift-offs in this interval (samples x tires)
     "episode_hits": 11,
     "episode_liftoffs": 12,
-    "force": slice(13, 15),  # [N] applied actuator / controlled-damper forces, end of interval
-    "damping": slice(15, 17),  # [N s/m] front/rear damping in use (active: the passive c_f, c_r)
-    "state": slice(17, 27),  # z [m, m, rad, m, m], dz/dt
-    "t": 27,  # [s] time at the end of the interval
-    "truncated": 28,  # 1.0: fewer than n_sub road samples remain
-    "terminated": 29,  # 1.0: terminate_on_limit and a hit or lift-off this interval
+    "t": 13,  # [s] time at the end of the interval
+    "truncated": 14,  # 1.0: fewer than n_sub road samples remain
+    "terminated": 15,  # 1.0: terminate_on_limit and a hit or lift-off this interval
 }
-N_OUT: Final[int] = 30
+N_OUT: Final[int] = 16
+#: Columns of the (n, N_VEC) float64 per-lane vectors of :meth:`LaneBatch.step`.
+VEC: Final[dict[str, slice]] = {
+    "reward_vector": slice(0, 3),  # -[<acc^2>, <e_f^2>, <e_r^2>] (SI)
+    "force": slice(3, 5),  # [N] applied actuator / controlled-damper forces, end of interval
+    "damping": slice(5, 7),  # [N s/m] front/rear damping in use (active: the passive c_f, c_r)
+    "state": slice(7, 17),  # z [m, m, rad, m, m], dz/dt
+}
+N_VEC: Final[int] = 17
 
 # ------------------------------------------------------------------ observations
 #: Sensor observation entries (``observation="sensors"``), in order.
@@ -477,8 +483,8 @@ def _write_obs(B, d, c, table, row, k, n_len, vdt, obs, i):  # pragma: no cover 
             obs[i, n0 + j] = _clip_obs((z - z_now) / pscale)
 
 
-@nb.njit
-def _block(B, blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, out):  # pragma: no cover
+@nb.njit(fastmath={"contract"})
+def _block(B, blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, out, vec):  # pragma: no cover
     """One lane block through one control interval (the body of the prange)."""
     W = LANES
     n_lanes = lanes.shape[0]
@@ -509,37 +515,21 @@ def _block(B, blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, ou
         for d in range(nv):
             B[r * W + d] = 0.0
 
-    # Gather the interval's road inputs of the block at once, lane-major table rows
-    # into a substep-major scratch, so each substep copies 4 contiguous rows into B
-    # and the lane loops below touch B only (which keeps them vectorised).
-    RB = np.empty(n_sub * 4 * W)
-    flat = table.reshape(-1)  # (rows, cap, 4) -> one index per sample and channel
+    # The road table as one flat float32 vector: (rows, cap, 4) -> index (row cap + k) 4 + j.
+    flat = table.reshape(-1)
     cap = table.shape[1]
-    for d in range(nv):
-        i = lo + d
-        k0 = lanes[i, L_K]
-        last = lanes[i, L_NLEN] - 1
-        base = (lanes[i, L_ROAD] * cap + k0 + 1) * 4
-        n_in = min(n_sub, max(last - k0, 0))  # substeps still on the road
-        for s in range(n_in):
-            o = base + 4 * s
-            q = s * 4 * W + d
-            RB[q] = flat[o]
-            RB[q + W] = flat[o + 1]
-            RB[q + 2 * W] = flat[o + 2]
-            RB[q + 3 * W] = flat[o + 3]
-        o = (lanes[i, L_ROAD] * cap + last) * 4
-        for s in range(n_in, n_sub):  # past the end: hold the last sample
-            q = s * 4 * W + d
-            RB[q] = flat[o]
-            RB[q + W] = flat[o + 1]
-            RB[q + 2 * W] = flat[o + 2]
-            RB[q + 3 * W] = flat[o + 3]
-
     for s in range(n_sub):
-        for j in range(4):
-            for d in range(nv):
-                B[(R_ROAD + j) * W + d] = RB[(s * 4 + j) * W + d]
+        # Gather this substep's road inputs into the block; the lane loops below then
+        # touch B only (no aliasing question, so they vectorise). Past the road's
+        # end (stepping after truncation) the last sample holds.
+        for d in range(nv):
+            i = lo + d
+            kk = min(lanes[i, L_K] + 1 + s, lanes[i, L_NLEN] - 1)
+            o = (lanes[i, L_ROAD] * cap + kk) * 4
+            B[R_ROAD * W + d] = flat[o]
+            B[(R_ROAD + 1) * W + d] = flat[o + 1]
+            B[(R_ROAD + 2) * W + d] = flat[o + 2]
+            B[(R_ROAD + 3) * W + d] = flat[o + 3]
         if semi:
             for d in range(nv):
                 cf = B[R_CMD * W + d] + (B[R_ACT * W + d] - B[R_CMD * W + d]) * eta
@@ -591,26 +581,28 @@ def _block(B, blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, ou
         B[R_EP * W + d] += hits
         B[(R_EP + 1) * W + d] += lifts
         r_acc, r_f, r_r, r_u = _reward(m_acc2, m_ef2, m_er2, m_eff, c[_C_WACC], c[_C_WF], c[_C_WR], c[_C_WU], fmax)
-        # out is (N_OUT, n): each quantity one contiguous row for the vector env's infos
+        # out is (N_OUT, n): each scalar one contiguous row for the vector env's infos
         out[0, i] = r_acc + r_f + r_r + r_u
         out[1, i], out[2, i], out[3, i], out[4, i] = r_acc, r_f, r_r, r_u
         out[5, i], out[6, i], out[7, i] = m_acc2, m_ef2, m_er2
         out[8, i] = B[A + 3 * W] * inv
         out[9, i], out[10, i] = hits, lifts
         out[11, i], out[12, i] = B[R_EP * W + d], B[(R_EP + 1) * W + d]
+        out[13, i] = k * c[_C_DT]
+        out[14, i] = 1.0 if k + n_sub > n_len - 1 else 0.0
+        out[15, i] = 1.0 if (c[_C_TERM] > 0.0 and hits + lifts > 0.0) else 0.0
+        # vec is (n, N_VEC): the per-lane vectors, contiguous per lane
+        vec[i, 0], vec[i, 1], vec[i, 2] = -m_acc2, -m_ef2, -m_er2
         if semi:
             cf, cr = B[R_ACT * W + d], B[(R_ACT + 1) * W + d]
-            out[13, i] = -cf * (B[6 * W + d] - a * B[7 * W + d] - B[8 * W + d])
-            out[14, i] = -cr * (B[6 * W + d] + b * B[7 * W + d] - B[9 * W + d])
-            out[15, i], out[16, i] = cf, cr
+            vec[i, 3] = -cf * (B[6 * W + d] - a * B[7 * W + d] - B[8 * W + d])
+            vec[i, 4] = -cr * (B[6 * W + d] + b * B[7 * W + d] - B[9 * W + d])
+            vec[i, 5], vec[i, 6] = cf, cr
         else:
-            out[13, i], out[14, i] = B[R_ACT * W + d], B[(R_ACT + 1) * W + d]
-            out[15, i], out[16, i] = B[(ROW_DAMP + 1) * W + d], B[(ROW_DAMP + 2) * W + d]  # passive
+            vec[i, 3], vec[i, 4] = B[R_ACT * W + d], B[(R_ACT + 1) * W + d]
+            vec[i, 5], vec[i, 6] = B[(ROW_DAMP + 1) * W + d], B[(ROW_DAMP + 2) * W + d]  # passive
         for j in range(10):
-            out[17 + j, i] = B[j * W + d]
-        out[27, i] = k * c[_C_DT]
-        out[28, i] = 1.0 if k + n_sub > n_len - 1 else 0.0
-        out[29, i] = 1.0 if (c[_C_TERM] > 0.0 and hits + lifts > 0.0) else 0.0
+            vec[i, 7 + j] = B[j * W + d]
         _write_obs(B, d, c, table, lanes[i, L_ROAD], k, n_len, vdt[i], obs, i)
 
 
@@ -624,7 +616,7 @@ def _first_bad_action(actions):  # pragma: no cover - compiled
 
 
 @nb.njit(parallel=True, cache=True)
-def _interval_parallel(Bs, c, table, lanes, vdt, actions, queue, head, obs, out):  # pragma: no cover
+def _interval_parallel(Bs, c, table, lanes, vdt, actions, queue, head, obs, out, vec):  # pragma: no cover
     bad = _first_bad_action(actions)
     if bad >= 0:
         return bad
@@ -632,12 +624,12 @@ def _interval_parallel(Bs, c, table, lanes, vdt, actions, queue, head, obs, out)
     slot_w = head % depth
     slot_r = (head + 1) % depth  # the command written `delay` steps ago
     for blk in nb.prange(Bs.shape[0]):
-        _block(Bs[blk], blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, out)
+        _block(Bs[blk], blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, out, vec)
     return -1
 
 
 @nb.njit(cache=True)
-def _interval_serial(Bs, c, table, lanes, vdt, actions, queue, head, obs, out):  # pragma: no cover
+def _interval_serial(Bs, c, table, lanes, vdt, actions, queue, head, obs, out, vec):  # pragma: no cover
     bad = _first_bad_action(actions)
     if bad >= 0:
         return bad
@@ -645,7 +637,7 @@ def _interval_serial(Bs, c, table, lanes, vdt, actions, queue, head, obs, out): 
     slot_w = head % depth
     slot_r = (head + 1) % depth
     for blk in range(Bs.shape[0]):
-        _block(Bs[blk], blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, out)
+        _block(Bs[blk], blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, out, vec)
     return -1
 
 
@@ -742,9 +734,6 @@ class LaneBatch:
         self.head = 0
         self.cmd0 = np.asarray(cmd0, dtype=np.float64)
         self.table = np.zeros((1, 1, 4), dtype=np.float32)
-        # (N_OUT, n) rows padded by 8 lanes: a row stride that is a multiple of 4 kB
-        # maps every quantity of a lane to the same L1 set (measured: +60 ns a lane)
-        self._out = np.zeros((N_OUT, self.n_lanes + 8))[:, : self.n_lanes]
         # running wall time [s] of the (serial, parallel) builds; None: always serial
         self._cost: list[float] | None = [0.0, 0.0] if self.n_lanes > self.PARALLEL_MIN_LANES else None
         self._calls = 0
@@ -760,17 +749,6 @@ class LaneBatch:
             _set_coefficients_kernel(self.blocks, pad, np.ascontiguousarray(np.repeat(coef[:, :1], pad.size, 1)))
 
     # ---- roads
-    def __getstate__(self) -> dict[str, object]:
-        state = self.__dict__.copy()
-        state["_out"] = np.ascontiguousarray(self._out)  # the padding is not pickled
-        return state
-
-    def __setstate__(self, state: dict[str, object]) -> None:
-        self.__dict__.update(state)
-        out = np.zeros((N_OUT, self.n_lanes + 8))[:, : self.n_lanes]
-        out[:] = state["_out"]
-        self._out = out
-
     def allocate_table(self, n_rows: int, n_max: int) -> None:
         """Grow the float32 road table to at least (n_rows, n_max, 4), keeping its rows."""
         rows, cap = self.table.shape[0], self.table.shape[1]
@@ -812,32 +790,37 @@ class LaneBatch:
                       np.ascontiguousarray(S0, dtype=np.float64), self.cmd0, obs)  # fmt: skip
         return obs
 
-    def step(self, actions: NDArray[np.float64]) -> tuple[NDArray[np.float32], NDArray[np.float64]]:
+    def step(self, actions: NDArray[np.float64]) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.float64]]:
         """Advance every lane one control interval under ``actions`` (n, 2) float64.
 
-        Returns (obs (n, obs_dim) float32, fresh; out (N_OUT, n), a buffer reused by
-        the next call, rows in :data:`OUT`). Raises ValueError for a non-finite
-        action (before any state changes).
+        Returns fresh arrays (obs (n, obs_dim) float32, out (N_OUT, n) with the rows of
+        :data:`OUT`, vec (n, N_VEC) with the columns of :data:`VEC`). Raises
+        ValueError for a non-finite action (before any state changes).
         """
-        obs = np.empty((self.n_lanes, self.obs_dim), dtype=np.float32)
+        n = self.n_lanes
+        obs = np.empty((n, self.obs_dim), dtype=np.float32)
+        # rows padded by 8 lanes: a row stride that is a multiple of 4 kB maps every
+        # scalar of a lane to the same L1 set (measured: +60 ns a lane)
+        out = np.empty((N_OUT, n + 8))[:, :n]
+        vec = np.empty((n, N_VEC))
         use_par = self._choose()
         fn = _interval_parallel if use_par else _interval_serial
         t0 = time.perf_counter()
         bad = fn(self.blocks, self.consts, self.table, self.lanes, self.vdt, actions, self.queue,
-                 self.head, obs, self._out)  # fmt: skip
+                 self.head, obs, out, vec)  # fmt: skip
         if bad >= 0:
             raise ValueError(f"action of env {bad} is not finite: {actions[bad]!r}; actions must be finite numbers in [-1, 1]")
         if self._cost is not None:
             j = 1 if use_par else 0
             dt = time.perf_counter() - t0
-            n = self._timed[j]
-            self._timed[j] = n + 1
-            if n == 1:  # the first call of a build may include loading or compiling it
+            m = self._timed[j]
+            self._timed[j] = m + 1
+            if m == 1:  # the first call of a build may include loading or compiling it
                 self._cost[j] = dt
-            elif n > 1:
+            elif m > 1:
                 self._cost[j] = 0.9 * self._cost[j] + 0.1 * dt
         self.head += 1
-        return obs, self._out
+        return obs, out, vec
 
     def _choose(self) -> bool:
         """Parallel or serial build for this call (both give bit-identical results).

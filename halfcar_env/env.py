@@ -548,23 +548,23 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
             return self._design_step(a)
         if self._batch is None or self.road is None:
             raise RuntimeError("call reset() before step()")
-        obs2, out = self._batch.step(a.reshape(1, 2))
-        o = out[:, 0]
-        v = o.tolist()
+        obs2, out, vec = self._batch.step(a.reshape(1, 2))
+        v = out[:, 0].tolist()
+        w = vec[0]  # a fresh array: its slices are this step's own
         info = {
             "rewards": {"seat_acc": v[1], "tire_front": v[2], "tire_rear": v[3], "effort": v[4]},
-            "reward_vector": np.negative(o[5:8]),
-            "state": o[17:27].copy(),
+            "reward_vector": w[0:3],
+            "state": w[7:17],
             "travel_limit_hits": int(v[11]),
             "tire_liftoffs": int(v[12]),
-            "actuator_force": o[13:15].copy(),
+            "actuator_force": w[3:5],
             "actuator_power": v[8],
-            "damping": o[15:17].copy(),
-            "t": v[27],
+            "damping": w[5:7],
+            "t": v[13],
         }
         obs = obs2[0]
         self._last_obs = obs
-        return obs, v[0], v[29] > 0.0, v[28] > 0.0, info
+        return obs, v[0], v[15] > 0.0, v[14] > 0.0, info
 
     def _design_step(self, a: NDArray[np.float64]) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         if not np.isfinite(a).all():

@@ -179,11 +179,11 @@ class HalfCarRoadVectorEnv(VectorEnv):
         assert batch is not None
         if batch.table.shape[1] == 1:
             raise RuntimeError("call reset() before step()")
-        obs, out = batch.step(np.ascontiguousarray(a))
+        obs, out, vec = batch.step(np.ascontiguousarray(a))
         rewards = out[0].copy()
-        terminated = out[29] > 0.0
-        truncated = out[28] > 0.0
-        infos = self._infos(out)
+        terminated = out[15] > 0.0
+        truncated = out[14] > 0.0
+        infos = self._infos(out, vec)
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             pending = self._pending
             if pending.any():
@@ -209,20 +209,20 @@ class HalfCarRoadVectorEnv(VectorEnv):
             obs[ids] = self._reset_lanes(ids, {})
         return obs, rewards, terminated, truncated, infos
 
-    def _infos(self, out: NDArray[np.float64]) -> dict[str, Any]:
+    def _infos(self, out: NDArray[np.float64], vec: NDArray[np.float64]) -> dict[str, Any]:
+        # out and vec are fresh every step, so their rows / column slices can be handed out
         m = self._ones.copy()  # one all-True mask shared by this step's keys
         infos: dict[str, Any] = {
-            "rewards": {"seat_acc": out[1].copy(), "tire_front": out[2].copy(),
-                        "tire_rear": out[3].copy(), "effort": out[4].copy(),
+            "rewards": {"seat_acc": out[1], "tire_front": out[2], "tire_rear": out[3], "effort": out[4],
                         "_seat_acc": m, "_tire_front": m, "_tire_rear": m, "_effort": m},
-            "reward_vector": np.negative(out[5:8].T),
-            "state": out[17:27].T.copy(),
+            "reward_vector": vec[:, 0:3],
+            "state": vec[:, 7:17],
             "travel_limit_hits": out[11].astype(np.int64),
             "tire_liftoffs": out[12].astype(np.int64),
-            "actuator_force": out[13:15].T.copy(),
-            "actuator_power": out[8].copy(),
-            "damping": out[15:17].T.copy(),
-            "t": out[27].copy(),
+            "actuator_force": vec[:, 3:5],
+            "actuator_power": out[8],
+            "damping": vec[:, 5:7],
+            "t": out[13],
         }  # fmt: skip
         for key in _INFO_KEYS:
             infos["_" + key] = m

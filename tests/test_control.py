@@ -32,14 +32,28 @@ def make_batch(n: int = 1, road: hc.Road | None = None, **kwargs) -> tuple[C.Lan
     return b, cfg
 
 
-def rollout(b: C.LaneBatch, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Obs (steps, n, obs) and outputs (steps, N_OUT, n) under actions (steps, n, 2)."""
-    obs, outs = [], []
+class Outs:
+    """Stacked step outputs of LaneBatch.step: (steps, N_OUT, n) scalars, (steps, n, N_VEC) vectors."""
+
+    def __init__(self, out: np.ndarray, vec: np.ndarray) -> None:
+        self.out, self.vec = out, vec
+
+    def lane(self, name: str, lane: int = 0) -> np.ndarray:
+        """(steps,) for an OUT row, (steps, k) for a VEC column group."""
+        if name in C.OUT:
+            return self.out[:, C.OUT[name], lane]
+        return self.vec[:, lane, C.VEC[name]]
+
+
+def rollout(b: C.LaneBatch, actions: np.ndarray) -> tuple[np.ndarray, Outs]:
+    """Obs (steps, n, obs) and outputs under actions (steps, n, 2)."""
+    obs, outs, vecs = [], [], []
     for a in actions:
-        o, out = b.step(np.ascontiguousarray(a, dtype=np.float64))
+        o, out, vec = b.step(np.ascontiguousarray(a, dtype=np.float64))
         obs.append(o)
         outs.append(out.copy())
-    return np.array(obs), np.array(outs)
+        vecs.append(vec)
+    return np.array(obs), Outs(np.array(outs), np.array(vecs))
 
 
 def road_table(b: C.LaneBatch, lane: int = 0) -> np.ndarray:
@@ -89,13 +103,13 @@ def test_zero_action_matches_simulate() -> None:
     _, outs = rollout(b, np.zeros((n_steps, 1, 2)))
     sim = hc.simulate(X, road)
     ref = np.concatenate([sim.z, sim.zd]).T[cfg.n_sub :: cfg.n_sub][:n_steps]
-    got = outs[:, C.OUT["state"], 0]
+    got = outs.lane("state")[:]
     np.testing.assert_allclose(got, ref, rtol=0, atol=1e-6 * np.abs(ref).max())
     # interval means of the paper's signals (eqs. 22-24) from the same samples
     acc2 = (sim.zdd[0, 1 : 1 + cfg.n_sub] ** 2).mean()
-    np.testing.assert_allclose(outs[0, C.OUT["mean_acc2"], 0], acc2, rtol=1e-4)
+    np.testing.assert_allclose(outs.lane("mean_acc2")[0], acc2, rtol=1e-4)
     ef = (sim.tire_deflection_front[1 : 1 + cfg.n_sub] ** 2).mean()
-    np.testing.assert_allclose(outs[0, C.OUT["mean_tire_front2"], 0], ef, rtol=1e-4)
+    np.testing.assert_allclose(outs.lane("mean_tire_front2")[0], ef, rtol=1e-4)
 
 
 def test_active_constant_force_matches_dense_newmark() -> None:
@@ -106,13 +120,13 @@ def test_active_constant_force_matches_dense_newmark() -> None:
     x, v, a = dense_reference(table, n_int * cfg.n_sub + 1, hc.damping_matrix(X, P)[0], u * cfg.max_force)
     _, outs = rollout(b, np.tile(u, (n_int, 1, 1)))
     ref = np.concatenate([x, v], axis=1)[cfg.n_sub :: cfg.n_sub]
-    got = outs[:, C.OUT["state"], 0]
+    got = outs.lane("state")[:]
     np.testing.assert_allclose(got, ref, rtol=0, atol=1e-10 * np.abs(ref).max())
-    np.testing.assert_array_equal(outs[:, C.OUT["force"], 0], np.tile(u * cfg.max_force, (n_int, 1)))
+    np.testing.assert_array_equal(outs.lane("force")[:], np.tile(u * cfg.max_force, (n_int, 1)))
     # mean power u . d(deflection)/dt over the first interval's samples 1..n_sub
     rate = np.stack([v[:, 1] - P.a * v[:, 2] - v[:, 3], v[:, 1] + P.b * v[:, 2] - v[:, 4]], axis=1)
     power = (rate[1 : 1 + cfg.n_sub] @ (u * cfg.max_force)).mean()
-    np.testing.assert_allclose(outs[0, C.OUT["mean_power"], 0], power, rtol=1e-9)
+    np.testing.assert_allclose(outs.lane("mean_power")[0], power, rtol=1e-9)
 
 
 def test_semi_active_constant_damping_matches_dense_newmark() -> None:
@@ -127,8 +141,8 @@ def test_semi_active_constant_damping_matches_dense_newmark() -> None:
     x, v, _ = dense_reference(table, n_int * cfg.n_sub + 1, hc.damping_matrix(Xs, P)[0], np.zeros(2))
     _, outs = rollout(b, np.tile(act, (n_int, 1, 1)))
     ref = np.concatenate([x, v], axis=1)[cfg.n_sub :: cfg.n_sub]
-    np.testing.assert_allclose(outs[:, C.OUT["state"], 0], ref, rtol=0, atol=1e-10 * np.abs(ref).max())
-    np.testing.assert_allclose(outs[-1, C.OUT["damping"], 0], [c_f, c_r], rtol=1e-14)
+    np.testing.assert_allclose(outs.lane("state")[:], ref, rtol=0, atol=1e-10 * np.abs(ref).max())
+    np.testing.assert_allclose(outs.lane("damping")[-1], [c_f, c_r], rtol=1e-14)
 
 
 def test_woodbury_inverse_matches_numpy() -> None:
@@ -155,14 +169,14 @@ def test_actuator_lag_first_order() -> None:
     _, outs = rollout(b, np.ones((5, 1, 2)))
     k = np.arange(1, 6) * cfg.n_sub
     expected = cfg.max_force * (1.0 - np.exp(-k * cfg.dt / lag))  # F_k = F (1 - e^{-k dt/lag})
-    np.testing.assert_allclose(outs[:, C.OUT["force"], 0][:, 0], expected, rtol=1e-12)
+    np.testing.assert_allclose(outs.lane("force")[:][:, 0], expected, rtol=1e-12)
 
 
 def test_actuator_delay_shifts_commands() -> None:
     b, cfg = make_batch(1, actuator_delay=2)
     acts = np.array([[[0.1, -0.2]], [[0.3, 0.4]], [[-0.5, 0.6]], [[0.7, -0.8]], [[0.0, 0.0]]])
     _, outs = rollout(b, acts)
-    applied = outs[:, C.OUT["force"], 0] / cfg.max_force
+    applied = outs.lane("force")[:] / cfg.max_force
     np.testing.assert_allclose(applied[:2], 0.0)
     np.testing.assert_allclose(applied[2:], acts[:3, 0], rtol=1e-15)
 
@@ -170,18 +184,19 @@ def test_actuator_delay_shifts_commands() -> None:
 def test_semi_active_clips_and_delay_holds_passive_damping() -> None:
     b, cfg = make_batch(1, actuator="semi_active", actuator_delay=1)
     _, outs = rollout(b, np.array([[[5.0, -9.0]], [[0.0, 0.0]]]))
-    np.testing.assert_allclose(outs[0, C.OUT["damping"], 0], np.clip(X[[3, 5]], cfg.c_min, cfg.c_max))
-    np.testing.assert_allclose(outs[1, C.OUT["damping"], 0], [cfg.c_max, cfg.c_min])
+    np.testing.assert_allclose(outs.lane("damping")[0], np.clip(X[[3, 5]], cfg.c_min, cfg.c_max))
+    np.testing.assert_allclose(outs.lane("damping")[1], [cfg.c_max, cfg.c_min])
 
 
 def test_reward_terms_match_reference_function() -> None:
     b, cfg = make_batch(2, reward_weights={"seat_acc": 2.0, "effort": 0.3})
     _, outs = rollout(b, np.random.default_rng(1).uniform(-1, 1, (6, 2, 2)))
-    for out in outs:  # lag 0: the force is constant over an interval, so is the effort
-        eff = 0.5 * ((out[C.OUT["force"]] ** 2).sum(axis=0))
+    for out, vec in zip(outs.out, outs.vec):  # lag 0: the force, so the effort, is constant
+        eff = 0.5 * (vec[:, C.VEC["force"]] ** 2).sum(axis=1)
         terms = C.reward_terms(out[5], out[6], out[7], eff, cfg.reward_weights, cfg.max_force)
         np.testing.assert_allclose(out[1:5].T, terms, rtol=1e-12)
         np.testing.assert_allclose(out[0], terms.sum(axis=1), rtol=1e-12)
+        np.testing.assert_array_equal(vec[:, C.VEC["reward_vector"]], -out[5:8].T)
 
 
 def test_travel_limit_and_liftoff_counts_match_recount() -> None:
@@ -201,16 +216,16 @@ def test_travel_limit_and_liftoff_counts_match_recount() -> None:
     hits = (np.abs(defl) > lim).sum()
     lifts = (tire_f < 0).sum() + (tire_r < 0).sum()
     assert hits > 0 and lifts > 0
-    assert outs[-1, C.OUT["episode_hits"], 0] == hits
-    assert outs[-1, C.OUT["episode_liftoffs"], 0] == lifts
-    assert outs[:, C.OUT["hits"], 0].sum() == hits
+    assert outs.lane("episode_hits")[-1] == hits
+    assert outs.lane("episode_liftoffs")[-1] == lifts
+    assert outs.lane("hits")[:].sum() == hits
 
 
 def test_terminate_flag_only_when_enabled() -> None:
     for term in (False, True):
         b, _ = make_batch(1, max_force=3.0e4, travel_limit=0.004, terminate_on_limit=term)
         _, outs = rollout(b, np.full((4, 1, 2), -1.0))
-        assert (outs[:, C.OUT["terminated"], 0] > 0).any() == term
+        assert (outs.lane("terminated")[:] > 0).any() == term
 
 
 def test_truncation_and_time() -> None:
@@ -218,9 +233,9 @@ def test_truncation_and_time() -> None:
     n = int(b.lanes[0, C.L_NLEN])
     n_int = (n - 1) // cfg.n_sub
     _, outs = rollout(b, np.zeros((n_int, 1, 2)))
-    trunc = outs[:, C.OUT["truncated"], 0]
+    trunc = outs.lane("truncated")[:]
     assert trunc[-1] == 1.0 and not trunc[:-1].any()
-    np.testing.assert_allclose(outs[:, C.OUT["t"], 0], np.arange(1, n_int + 1) * cfg.control_dt, rtol=1e-12)
+    np.testing.assert_allclose(outs.lane("t")[:], np.arange(1, n_int + 1) * cfg.control_dt, rtol=1e-12)
 
 
 def test_non_finite_action_raises_before_any_change() -> None:
@@ -255,7 +270,7 @@ def test_sensor_observation_from_state() -> None:
     ])  # fmt: skip
     _, scales = C.observation_layout("sensors", 0)
     np.testing.assert_allclose(obs_s[-1, 0], (phys / scales).astype(np.float32), rtol=1e-6, atol=1e-7)
-    np.testing.assert_allclose(outs[-1, C.OUT["state"], 0], states[:10], rtol=0, atol=0)
+    np.testing.assert_allclose(outs.lane("state")[-1], states[:10], rtol=0, atol=0)
 
 
 def test_full_state_and_preview_observation() -> None:
@@ -303,21 +318,24 @@ def test_lanes_are_independent_and_builds_bit_identical(actuator: str) -> None:
     for build in ("serial", "parallel"):
         b = batch(n, list(range(n)))
         fn = C._interval_serial if build == "serial" else C._interval_parallel
-        obs_all, out_all = [], []
+        obs_all, out_all, vec_all = [], [], []
         for a in acts:
             obs = np.empty((n, b.obs_dim), np.float32)
-            assert fn(b.blocks, b.consts, b.table, b.lanes, b.vdt, a, b.queue, b.head, obs, b._out) == -1
+            out, vec = np.empty((C.N_OUT, n)), np.empty((n, C.N_VEC))
+            assert fn(b.blocks, b.consts, b.table, b.lanes, b.vdt, a, b.queue, b.head, obs, out, vec) == -1
             b.head += 1
             obs_all.append(obs)
-            out_all.append(b._out.copy())
-        results[build] = (np.array(obs_all), np.array(out_all))
-    np.testing.assert_array_equal(results["serial"][0], results["parallel"][0])
-    np.testing.assert_array_equal(results["serial"][1], results["parallel"][1])
+            out_all.append(out)
+            vec_all.append(vec)
+        results[build] = (np.array(obs_all), np.array(out_all), np.array(vec_all))
+    for j in range(3):
+        np.testing.assert_array_equal(results["serial"][j], results["parallel"][j])
     for lane in (0, 17, 69):
         b1 = batch(1, [lane])
-        obs1, out1 = rollout(b1, acts[:, lane : lane + 1])
+        obs1, outs1 = rollout(b1, acts[:, lane : lane + 1])
         np.testing.assert_array_equal(obs1[:, 0], results["serial"][0][:, lane])
-        np.testing.assert_array_equal(out1[:, :, 0], results["serial"][1][:, :, lane])
+        np.testing.assert_array_equal(outs1.out[:, :, 0], results["serial"][1][:, :, lane])
+        np.testing.assert_array_equal(outs1.vec[:, 0], results["serial"][2][:, lane])
 
 
 def test_batch_chooses_builds_adaptively() -> None:
