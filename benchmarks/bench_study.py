@@ -33,29 +33,31 @@ REPO = HERE.parent
 sys.path.insert(0, str(HERE))  # bench_core: the lsim baseline of the core benchmark
 sys.path.insert(0, str(REPO))
 
-import halfcar_env as hc  # noqa: E402
-from bench_core import lsim_objectives  # noqa: E402
-from nsga2_study.problem import HalfCarDesignProblem, StudySettings, design_env  # noqa: E402
-from nsga2_study.run import run_study  # noqa: E402
-from nsga2_study.study import StudyRun, run_generations  # noqa: E402
+# The heavy imports live inside the functions: the archive's helper process is
+# started with multiprocessing "spawn", which re-imports this script as __mp_main__;
+# a light top level keeps the helper's memory what it is under the real CLI.
 
 
-class LsimProblem(HalfCarDesignProblem):
-    """The same Problem, but each design integrated by scipy.signal.lsim (the baseline)."""
-
-    def _evaluate(self, X: np.ndarray, out: dict[str, Any], *args: Any, **kwargs: Any) -> None:
-        t0 = time.perf_counter()
-        env = design_env(self.settings)
-        inputs = env.road.sample(env.speed, env.dt, env.params.wheelbase)
-        out["F"] = np.array([lsim_objectives(x, inputs, env.params) for x in X])
-        self.eval_seconds += time.perf_counter() - t0
-        self.eval_calls += 1
-        self.eval_designs += len(X)
-
-
-def baseline_ms_per_generation(settings: StudySettings, generations: int) -> tuple[float, float]:
+def baseline_ms_per_generation(pop_size: int, generations: int) -> tuple[float, float]:
     """(ms/generation, evaluation ms/generation) of the NSGA-II loop on lsim."""
-    run = StudyRun.fresh(settings)
+    from bench_core import lsim_objectives
+
+    from nsga2_study.problem import HalfCarDesignProblem, StudySettings, design_env
+    from nsga2_study.study import StudyRun, run_generations
+
+    class LsimProblem(HalfCarDesignProblem):
+        """The same Problem, but each design integrated by scipy.signal.lsim (the baseline)."""
+
+        def _evaluate(self, X: np.ndarray, out: dict[str, Any], *args: Any, **kwargs: Any) -> None:
+            t0 = time.perf_counter()
+            env = design_env(self.settings)
+            inputs = env.road.sample(env.speed, env.dt, env.params.wheelbase)
+            out["F"] = np.array([lsim_objectives(x, inputs, env.params) for x in X])
+            self.eval_seconds += time.perf_counter() - t0
+            self.eval_calls += 1
+            self.eval_designs += len(X)
+
+    run = StudyRun.fresh(StudySettings(pop_size=pop_size, generations=generations, seed=1))
     run.algorithm.problem.__class__ = LsimProblem  # same object and state, only _evaluate differs
     t0 = time.perf_counter()
     run_generations(run)
@@ -82,6 +84,10 @@ def main() -> None:
     args = ap.parse_args()
     paper_generations = 3000
 
+    import halfcar_env as hc
+    from nsga2_study.problem import StudySettings
+    from nsga2_study.run import run_study
+
     settings = StudySettings(pop_size=args.pop, generations=args.generations, seed=1)
     hc.evaluate_designs(hc.DEFAULT_DESIGN, hc.Road.iso8608("A", 10.0, seed=0))  # load numba's cache
     load0 = os.getloadavg()
@@ -90,9 +96,9 @@ def main() -> None:
         (result,) = run_study(settings, d, quiet=True, figures=True)
         wall = time.perf_counter() - t0
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    helper_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0  # the archive helper
     load1 = os.getloadavg()
     t = result["timings_this_session"]
+    helper_mb = t["helper_peak_rss_mb"]  # VmHWM of the archive helper (0 if it ran inline)
     scale = paper_generations / args.generations
     fixed = wall - t["loop_seconds"]  # setup, outputs and figures happen once
     full = fixed + t["loop_seconds"] * scale
@@ -115,9 +121,7 @@ def main() -> None:
           f"min f1 {result['extremes']['A']['f'][0]:.4f} m/s^2")  # fmt: skip
     print(f"--quick as a fresh process (60 x 60, every output): {quick:.1f} s")
     if not args.skip_baseline:
-        ms, ms_eval = baseline_ms_per_generation(
-            StudySettings(pop_size=args.pop, generations=args.baseline_generations, seed=1), args.baseline_generations
-        )
+        ms, ms_eval = baseline_ms_per_generation(args.pop, args.baseline_generations)
         base_total = ms * paper_generations / 1e3
         ours_total = full
         print(f"baseline: the same loop on scipy.signal.lsim, {args.baseline_generations} generations measured: "

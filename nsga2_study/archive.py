@@ -54,6 +54,18 @@ def _serve(commands: Any, results: Any, archive: NDArray[np.float64], ref: NDArr
         pass
 
 
+def _peak_rss_mb(pid: int) -> float | None:
+    """Peak resident memory of a process [MB] from /proc (None where unavailable)."""
+    try:
+        with open(f"/proc/{pid}/status", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return None
+
+
 class HypervolumeArchive:
     """Archive + hypervolume per generation; ``background`` moves the work to a helper.
 
@@ -70,6 +82,7 @@ class HypervolumeArchive:
         self.archive = np.empty((0, self.ref.size))
         self.results: list[tuple[float, int]] = []
         self._pending = 0
+        self.helper_peak_mb: float | None = None  # the helper's peak RSS (Linux), for benchmarks
         self._proc: Any = None
         self._commands: Any = None
         self._replies: Any = None
@@ -111,6 +124,7 @@ class HypervolumeArchive:
     def close(self) -> None:
         """Stop the helper (after :meth:`sync`, nothing is lost)."""
         if self._proc is not None:
+            self.helper_peak_mb = _peak_rss_mb(self._proc.pid)
             try:
                 self._commands.send(("stop",))
             except OSError:

@@ -252,4 +252,5 @@ def run_generations(
         "recorder_ms_per_generation": 1e3 * run.recorder.seconds / n,
         "pymoo_ms_per_generation": 1e3 * (run.loop_seconds - problem.eval_seconds - run.recorder.seconds
                                           - run.checkpoint_seconds) / n,
+        "helper_peak_rss_mb": run.recorder.archive.helper_peak_mb or 0.0,
     }  # fmt: skip
