@@ -132,8 +132,8 @@ def _fmt_ci(s: tuple[float, float, float] | None) -> str:
 
 
 def _md_table(rows: Sequence[PolicyRow]) -> list[str]:
-    head = ("| policy | episodes | score | seat acc | seat acc Wk | tire defl f | tire defl r | travel f "
-            "| seat acc RMS [m/s²] | limit hits | lift-offs | power [W] |")  # fmt: skip
+    head = ("| policy | episodes | score [95 % CI] | seat acc | seat acc Wk | tire defl f | tire defl r "
+            "| travel f | seat acc RMS [m/s²] | limit hits | lift-offs | power [W] |")  # fmt: skip
     lines = [head, "|" + "|".join(["---"] * 12) + "|"]
     for r in sorted(rows, key=lambda r: r.scores.get("score", (np.inf,))[0]):
         s, m = r.scores, r.means
@@ -192,7 +192,8 @@ def _markdown(meta: Mapping[str, Any], rows_by_split: Mapping[str, Sequence[Poli
              f"the full state and the road.", ""]  # fmt: skip
     for split, rows in rows_by_split.items():
         title = "Public seeds" if split == "public" else "Held-out seeds (reported separately)"
-        lines += [f"## {title}", ""] + _md_table(rows) + [""]
+        lines += [f"## {title}", "", "Seat acc to travel f: IQM ratio to passive. Seat acc RMS, limit hits "
+                  "(samples), lift-offs (samples) and power: means per episode.", ""] + _md_table(rows) + [""]
         skipped = [f"{r.policy}: {', '.join(r.skipped)}" for r in rows if r.skipped]
         if skipped:
             lines += ["Not run (the scenario's actuator, observation or env settings are not the "
