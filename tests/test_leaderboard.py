@@ -181,3 +181,20 @@ def test_out_must_be_a_directory(tmp_path: Path, capsys) -> None:
     f.write_text("x")
     code, err = _run(["--suite", "quick", "--out", str(f)], capsys)
     assert code == 2 and "not a directory" in err
+
+
+def test_nsga2_passive_design_is_scored(tmp_path: Path, tiny_suite: Path, capsys) -> None:
+    """A study's knee design drives as a passive car with that design (env override)."""
+    study = tmp_path / "study"
+    study.mkdir()
+    head = "point,role,k_s [N/m],c_s [N s/m],k_f [N/m],c_f [N s/m],k_r [N/m],c_r [N s/m],f1 [m/s^2],f2 [m],f3 [m]"
+    x = ",".join(map(str, halfcar_env.PAPER_DESIGNS["A"]))
+    (study / "extremes.csv").write_text(f"{head}\nA,min-f1,{x},0.02,0.001,0.001\nK,knee,{x},0.02,0.001,0.001\n")
+    out = tmp_path / "lb"
+    code, err = _run(["--suite", str(tiny_suite), "--policies", f"nsga2-knee:{study}", "--out", str(out), "--no-plots"],
+                     capsys)  # fmt: skip
+    assert code == 0, err
+    rows = {r["policy"]: r for r in csv.DictReader((out / "leaderboard.csv").open())}
+    knee = rows[f"nsga2-knee:{study}"]
+    assert float(knee["actuator_power_mean"]) == 0.0  # passive: no actuator work
+    assert abs(float(knee["score"]) - 1.0) > 0.05  # another car than the reference
