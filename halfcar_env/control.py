@@ -854,14 +854,17 @@ class LaneBatch:
 
 
 def equilibrium(design: NDArray[np.float64], params: VehicleParams, road0: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Rest states (15, m) on the road heights road0 (m, 4), for one passive design."""
-    m = road0.shape[0]
-    out = np.empty((15, m))
+    """Rest states (15, m) on the road heights road0 (m, 4), for one passive design.
+
+    One ``simulate.equilibrium_state`` solve per distinct road start (lanes on a
+    shared road need one).
+    """
+    uniq, inverse = np.unique(road0, axis=0, return_inverse=True)
     X = design[None, :]
-    for j in range(m):
-        z_f, zd_f, z_r, zd_r = (float(v) for v in road0[j])
-        out[:, j] = equilibrium_state(X, params, z_f, zd_f, z_r, zd_r)[:, 0]
-    return out
+    states = np.empty((15, uniq.shape[0]))
+    for j, (z_f, zd_f, z_r, zd_r) in enumerate(uniq.tolist()):
+        states[:, j] = equilibrium_state(X, params, z_f, zd_f, z_r, zd_r)[:, 0]
+    return np.ascontiguousarray(states[:, np.ravel(inverse)])
 
 
 def passive_coefficients(design: NDArray[np.float64], params: VehicleParams, dt: float) -> NDArray[np.float64]:

@@ -131,26 +131,37 @@ class HalfCarRoadVectorEnv(VectorEnv):
         cfg = self.config
         speed = opts.get("speed", cfg.speed)
         keep = self._design_mode or self.render_mode is not None
-        shared = not cfg.vary_road and not ({"road", "seed"} & set(opts))
-        for i in ids:
-            rng = self._rngs[i]
-            if rng is None:
-                rng = self._rngs[i] = seeding.np_random(None)[0]
-            road, seed = draw_road(cfg, rng, opts, self._road_cache)
+        # Table row 0 only ever holds the fixed road at the default speed, so lanes
+        # still driving it are never overwritten; any reset option gives per-lane rows.
+        shared = not cfg.vary_road and not opts
+        if shared:
+            # no draw from the generators (as in a single env with a fixed road), one
+            # sampled copy, bookkeeping vectorised
+            road, seed = draw_road(cfg, self._rngs[int(ids[0])] or np.random.default_rng(0), opts, self._road_cache)
             self._check(road, speed)
-            self.road_seeds[i] = -1 if seed is None else seed
-            self.speeds[i] = speed
-            self._roads[i] = road if keep or shared else None
+            self.road_seeds[ids] = -1 if seed is None else seed
+            self.speeds[ids] = speed
+            for i in ids:
+                self._roads[i] = road
             if self._batch is not None:
-                if shared:
-                    if self._shared is None or self._shared[0] is not road or self._shared[1] != speed:
-                        self._batch.load_road([i], road, speed, cfg.dt, cfg.params.wheelbase, row=0)
-                        self._shared = (road, speed)
-                    else:
-                        self._batch.lanes[i, control.L_ROAD] = 0
-                        self._batch.lanes[i, control.L_NLEN] = control.n_samples(road, speed, cfg.dt)
-                        self._batch.vdt[i] = speed * cfg.dt
+                if self._shared is None or self._shared[0] is not road or self._shared[1] != speed:
+                    self._batch.load_road(ids, road, speed, cfg.dt, cfg.params.wheelbase, row=0)
+                    self._shared = (road, speed)
                 else:
+                    self._batch.lanes[ids, control.L_ROAD] = 0
+                    self._batch.lanes[ids, control.L_NLEN] = control.n_samples(road, speed, cfg.dt)
+                    self._batch.vdt[ids] = speed * cfg.dt
+        else:
+            for i in ids:
+                rng = self._rngs[i]
+                if rng is None:
+                    rng = self._rngs[i] = seeding.np_random(None)[0]
+                road, seed = draw_road(cfg, rng, opts, self._road_cache)
+                self._check(road, speed)
+                self.road_seeds[i] = -1 if seed is None else seed
+                self.speeds[i] = speed
+                self._roads[i] = road if keep else None
+                if self._batch is not None:
                     self._batch.load_road([i], road, speed, cfg.dt, cfg.params.wheelbase, row=1 + int(i))
         if self._batch is None:
             return np.zeros((ids.size, 3), dtype=np.float32)

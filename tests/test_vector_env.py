@@ -218,3 +218,15 @@ def test_sb3_ppo_on_vector_env() -> None:
         model = PPO("MlpPolicy", venv, n_steps=32, batch_size=64, n_epochs=2, seed=0, device="cpu", verbose=0)
         model.learn(total_timesteps=512)
     assert model.num_timesteps >= 512
+
+
+def test_reset_options_do_not_disturb_the_shared_road() -> None:
+    """A fixed-road vector env pinned to another speed, then autoreset at the default one."""
+    venv = make_vec(2, road_seed=1).unwrapped
+    venv.reset(seed=0, options={"speed": 12.2})  # 161 steps at 12.2 m/s, 81 at 24.4
+    ref = gym.make("HalfCarRoad-v0", road_seed=1, **SHORT)
+    ref.reset(seed=0, options={"speed": 12.2})
+    for k in range(161):
+        obs, *_ = venv.step(np.zeros((2, 2)))
+        o1, _, _, tr, _ = ref.step(np.zeros(2))
+        np.testing.assert_array_equal(obs[0], o1 if not tr else ref.reset()[0])
