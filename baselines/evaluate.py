@@ -39,7 +39,8 @@ from .controllers import ControlContext, Controller
 from .report import EpisodeResult
 from .suites import Episode, Scenario
 
-__all__ = ["ENV_ID", "Task", "compatibility", "episode_env_kwargs", "episode_road", "run_episode", "run_task"]
+__all__ = ["ENV_ID", "Task", "compatibility", "episode_env_kwargs", "episode_road", "make_tasks", "run_episode",
+           "run_task", "run_tasks", "skipped"]
 
 ENV_ID = "HalfCarRoad-v0"
 

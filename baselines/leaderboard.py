@@ -109,7 +109,6 @@ def run_leaderboard(suite: Suite, controllers: Sequence[Controller], *, client: 
                                  on_result=(lambda i, r: bar.update(1)) if bar is not None else None)  # fmt: skip
     if bar is not None:
         bar.close()
-    # rename spec -> display name (they are the same for every policy but passive)
     ref = [r for r in results if r.policy == REFERENCE]
     meta = {
         "suite": suite.name,

@@ -152,7 +152,7 @@ def _md_table(rows: Sequence[PolicyRow]) -> list[str]:
 def _csv(rows_by_split: Mapping[str, Sequence[PolicyRow]]) -> str:
     public = rows_by_split["public"]
     fields = ["policy", "privileged", "n_episodes", "score", "score_ci_low", "score_ci_high"]
-    for m, unit in RATIO_METRICS.items():
+    for m in RATIO_METRICS:
         fields += [m, f"{m}_score", f"{m}_score_ci_low", f"{m}_score_ci_high"]
     fields += list(ABSOLUTE)
     if "held_out" in rows_by_split:
