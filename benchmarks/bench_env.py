@@ -110,19 +110,27 @@ def main() -> None:
     cart = CartPoleVectorEnv(num_envs=n)
     run_vector(fixed, a_vec, 50)
     run_vector(cart, a_cp, 50)
-    samples: dict[str, list[float]] = {k: [] for k in ("cart", "clean", "fixed", "fresh")}
+    samples: dict[str, list[float]] = {k: [] for k in ("cart", "clean", "fixed", "fresh", "fresh_clean")}
     for _ in range(max(1, args.rounds // 2)):
         samples["cart"].append(run_vector(cart, a_cp, 2000)[0])
         full, clean = run_vector(fixed, a_vec, n_vec)
         samples["fixed"].append(full)
         samples["clean"].append(clean)
-        samples["fresh"].append(run_vector(fresh, a_vec, n_vec)[0])
+        full, clean = run_vector(fresh, a_vec, n_vec)
+        samples["fresh"].append(full)
+        samples["fresh_clean"].append(clean)
     med = {k: statistics.median(v) for k, v in samples.items()}
+    cp = med["cart"]
     print(f"(b) vector env, {n} envs, env-steps/s (median of {max(1, args.rounds // 2)} rounds)")
-    print(f"    CartPoleVectorEnv                       {med['cart']:14,.0f}")
-    print(f"    HalfCarRoad vector, steps w/o reset     {med['clean']:14,.0f}   ratio {med['clean'] / med['cart']:.2f}  (target >= 0.5)")
-    print(f"    HalfCarRoad vector, fixed road, whole   {med['fixed']:14,.0f}   ratio {med['fixed'] / med['cart']:.2f}")
-    print(f"    HalfCarRoad vector, fresh roads, whole  {med['fresh']:14,.0f}   ratio {med['fresh'] / med['cart']:.2f}")
+    print(f"    CartPoleVectorEnv                                  {cp:14,.0f}")
+    print(f"    HalfCarRoad, fixed road, steps without a reset     {med['clean']:14,.0f}   ratio {med['clean'] / cp:.2f}  (target >= 0.5)")
+    print(f"    HalfCarRoad, fixed road, whole episodes            {med['fixed']:14,.0f}   ratio {med['fixed'] / cp:.2f}")
+    print(f"    HalfCarRoad, fresh roads, steps without a reset    {med['fresh_clean']:14,.0f}   ratio {med['fresh_clean'] / cp:.2f}")
+    print(f"    HalfCarRoad, fresh roads, whole episodes           {med['fresh']:14,.0f}   ratio {med['fresh'] / cp:.2f}"
+          "   (road synthesis ~1 ms per sub-env and episode)")
+    ser, par = (1e6 * c for c in fixed._batch._cost)
+    print(f"    kernel wall time per step: serial {ser:.0f} us, parallel {par:.0f} us (running means; "
+          f"the cheaper runs)")
 
 
 if __name__ == "__main__":

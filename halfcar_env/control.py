@@ -456,31 +456,33 @@ def _write_obs(B, d, c, table, row, k, n_len, vdt, obs, i):  # pragma: no cover 
         obs[i, 0] = _clip_obs(acc_c)
         obs[i, 1] = _clip_obs(acc_s - a * acc_t)
         obs[i, 2] = _clip_obs(acc_s + b * acc_t)
-        obs[i, 3] = _clip_obs((x_s - a * x_t - x_f) / 0.01)
-        obs[i, 4] = _clip_obs((x_s + b * x_t - x_r) / 0.01)
-        obs[i, 5] = _clip_obs((v_s - a * v_t - v_f) / 0.1)
-        obs[i, 6] = _clip_obs((v_s + b * v_t - v_r) / 0.1)
-        obs[i, 7] = _clip_obs((v_s - a * v_t) / 0.1)
-        obs[i, 8] = _clip_obs((v_s + b * v_t) / 0.1)
-        obs[i, 9] = _clip_obs(acc_f / 10.0)
-        obs[i, 10] = _clip_obs(acc_r / 10.0)
+        # multiplications by 1/scale: divisions cost ~20 ns a lane here
+        obs[i, 3] = _clip_obs((x_s - a * x_t - x_f) * 100.0)
+        obs[i, 4] = _clip_obs((x_s + b * x_t - x_r) * 100.0)
+        obs[i, 5] = _clip_obs((v_s - a * v_t - v_f) * 10.0)
+        obs[i, 6] = _clip_obs((v_s + b * v_t - v_r) * 10.0)
+        obs[i, 7] = _clip_obs((v_s - a * v_t) * 10.0)
+        obs[i, 8] = _clip_obs((v_s + b * v_t) * 10.0)
+        obs[i, 9] = _clip_obs(acc_f * 0.1)
+        obs[i, 10] = _clip_obs(acc_r * 0.1)
         n0 = 11
-        pscale = PREVIEW_SCALE
+        pscale = 1.0 / PREVIEW_SCALE
     n_prev = int(c[_C_NPREV])
     if n_prev > 0:
         z_now = B[R_ROAD * W + d]
         last = n_len - 1
+        step = c[_C_DPREV] / n_prev / vdt  # samples of v dt between preview points
         for j in range(n_prev):
-            # distance (j+1) D / P ahead = that many samples of v dt; linear
-            # interpolation of the sampled front-wheel heights, held past the end
-            pos = k + c[_C_DPREV] * (j + 1) / n_prev / vdt
+            # distance (j+1) D / P ahead; linear interpolation of the sampled
+            # front-wheel heights, held past the road's end
+            pos = k + step * (j + 1)
             i0 = int(math.floor(pos))
             if i0 >= last:
                 z = table[row, last, 0]
             else:
                 frac = pos - i0
                 z = (1.0 - frac) * table[row, i0, 0] + frac * table[row, i0 + 1, 0]
-            obs[i, n0 + j] = _clip_obs((z - z_now) / pscale)
+            obs[i, n0 + j] = _clip_obs((z - z_now) * pscale)
 
 
 @nb.njit(fastmath={"contract"})
@@ -518,18 +520,36 @@ def _block(B, blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, ou
     # The road table as one flat float32 vector: (rows, cap, 4) -> index (row cap + k) 4 + j.
     flat = table.reshape(-1)
     cap = table.shape[1]
+    # lanes of a block on the same road row at the same sample (a shared road, in
+    # step) read one sample per substep, broadcast
+    row_first, k_first, last_first = lanes[lo, L_ROAD], lanes[lo, L_K], lanes[lo, L_NLEN] - 1
+    sync = True
+    for d in range(1, nv):
+        i = lo + d
+        if lanes[i, L_ROAD] != row_first or lanes[i, L_K] != k_first or lanes[i, L_NLEN] - 1 != last_first:
+            sync = False
     for s in range(n_sub):
         # Gather this substep's road inputs into the block; the lane loops below then
         # touch B only (no aliasing question, so they vectorise). Past the road's
         # end (stepping after truncation) the last sample holds.
-        for d in range(nv):
-            i = lo + d
-            kk = min(lanes[i, L_K] + 1 + s, lanes[i, L_NLEN] - 1)
-            o = (lanes[i, L_ROAD] * cap + kk) * 4
-            B[R_ROAD * W + d] = flat[o]
-            B[(R_ROAD + 1) * W + d] = flat[o + 1]
-            B[(R_ROAD + 2) * W + d] = flat[o + 2]
-            B[(R_ROAD + 3) * W + d] = flat[o + 3]
+        if sync:
+            kk = min(k_first + 1 + s, last_first)
+            o = (row_first * cap + kk) * 4
+            r0, r1, r2, r3 = flat[o], flat[o + 1], flat[o + 2], flat[o + 3]
+            for d in range(nv):
+                B[R_ROAD * W + d] = r0
+                B[(R_ROAD + 1) * W + d] = r1
+                B[(R_ROAD + 2) * W + d] = r2
+                B[(R_ROAD + 3) * W + d] = r3
+        else:
+            for d in range(nv):
+                i = lo + d
+                kk = min(lanes[i, L_K] + 1 + s, lanes[i, L_NLEN] - 1)
+                o = (lanes[i, L_ROAD] * cap + kk) * 4
+                B[R_ROAD * W + d] = flat[o]
+                B[(R_ROAD + 1) * W + d] = flat[o + 1]
+                B[(R_ROAD + 2) * W + d] = flat[o + 2]
+                B[(R_ROAD + 3) * W + d] = flat[o + 3]
         if semi:
             for d in range(nv):
                 cf = B[R_CMD * W + d] + (B[R_ACT * W + d] - B[R_CMD * W + d]) * eta
