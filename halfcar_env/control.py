@@ -26,13 +26,15 @@ package (no second copy of the dynamics), holding the commanded action:
   steps earlier (a ring buffer per lane); before it arrives the actuator holds its
   reset command (0 N; the passive damping, clipped, when semi-active).
 
-Road storage. Each lane reads its road inputs from a float32 table row of shape
-(n_samples, 4) = ``[z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt]`` per substep; the tire forcing
-of eq. (13), ``k_t z_R + c_t dz_R/dt``, is formed in float64 inside the kernel. At the
-paper's road (12 296 samples) that is 197 kB per lane, **201 MB for 1024 envs**
-(float64 would double it; a node-level Hermite road would cost 326 kB per lane).
-float32 keeps 7 significant digits: the height error is < 1e-9 m, far below the
-mm-scale responses. Lanes on the same fixed road share one row.
+Road storage. Lanes read their road inputs ``[z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt]`` per
+substep from float32 tables; the tire forcing of eq. (13), ``k_t z_R + c_t dz_R/dt``,
+is formed in float64 inside the kernel. Lanes on one road (a fixed ``road_seed``,
+the single env) share one (n, 4) table; lanes with their own roads keep them in a
+lane-interleaved (n_blocks, n, 4, 16) table, so the 16 lanes of a block in step read
+each substep's inputs as 4 contiguous runs. At the paper's road (12 296 samples)
+that is 197 kB per lane, **201 MB for 1024 envs** (float64 would double it; a
+node-level Hermite road would cost 326 kB per lane). float32 keeps 7 significant
+digits: the height error is < 1e-9 m, far below the mm-scale responses.
 
 Per interval the driver accumulates the means of seat acceleration^2, front/rear
 tire deflection^2 (the signals of eqs. 22-24), actuator power and effort, and
@@ -435,9 +437,15 @@ def _clip_obs(x):  # pragma: no cover - compiled
     return min(max(x, -OBS_BOUND), OBS_BOUND)
 
 
+@nb.njit(inline="always")
+def _road_z(shared, own, mode, blk, d, k):  # pragma: no cover - compiled
+    """Front road height of sample k of lane (blk, d): shared road or its own."""
+    return shared[k, 0] if mode == 0 else own[blk, k, 0, d]
+
+
 @nb.njit
-def _write_obs(B, d, c, table, row, k, n_len, vdt, obs, i):  # pragma: no cover - compiled
-    """Observation of lane d (global lane i) at sample k into obs[i]."""
+def _write_obs(B, blk, d, c, shared, own, mode, k, n_len, vdt, obs, i):  # pragma: no cover - compiled
+    """Observation of lane d of block blk (global lane i) at sample k into obs[i]."""
     W = LANES
     a, b = c[_C_VEH + 7], c[_C_VEH + 8]
     acc_c, acc_s, acc_t = B[10 * W + d], B[11 * W + d], B[12 * W + d]
@@ -478,15 +486,15 @@ def _write_obs(B, d, c, table, row, k, n_len, vdt, obs, i):  # pragma: no cover 
             pos = k + step * (j + 1)
             i0 = int(math.floor(pos))
             if i0 >= last:
-                z = table[row, last, 0]
+                z = _road_z(shared, own, mode, blk, d, last)
             else:
                 frac = pos - i0
-                z = (1.0 - frac) * table[row, i0, 0] + frac * table[row, i0 + 1, 0]
+                z = (1.0 - frac) * _road_z(shared, own, mode, blk, d, i0) + frac * _road_z(shared, own, mode, blk, d, i0 + 1)
             obs[i, n0 + j] = _clip_obs((z - z_now) * pscale)
 
 
 @nb.njit(fastmath={"contract"})
-def _block(B, blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, out, vec):  # pragma: no cover
+def _block(B, blk, c, shared, own, lanes, vdt, actions, queue, slot_w, slot_r, obs, out, vec):  # pragma: no cover
     """One lane block through one control interval (the body of the prange)."""
     W = LANES
     n_lanes = lanes.shape[0]
@@ -517,39 +525,49 @@ def _block(B, blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, ou
         for d in range(nv):
             B[r * W + d] = 0.0
 
-    # The road table as one flat float32 vector: (rows, cap, 4) -> index (row cap + k) 4 + j.
-    flat = table.reshape(-1)
-    cap = table.shape[1]
-    # lanes of a block on the same road row at the same sample (a shared road, in
-    # step) read one sample per substep, broadcast
-    row_first, k_first, last_first = lanes[lo, L_ROAD], lanes[lo, L_K], lanes[lo, L_NLEN] - 1
+    # Road tables as flat float32 vectors: shared (cap, 4) -> k 4 + j; own (blocks,
+    # cap, 4, W) -> ((blk cap + k) 4 + j) W + d, so the lanes of a block sit side by side.
+    sh = shared.reshape(-1)
+    ow = own.reshape(-1)
+    cap = own.shape[1]
+    # A block whose lanes are all on the shared road, or all on their own roads, at
+    # the same sample (the usual case: episodes in step) reads each substep's
+    # inputs as one broadcast or one contiguous run of W floats per channel.
+    mode0, k0, last0 = lanes[lo, L_ROAD], lanes[lo, L_K], lanes[lo, L_NLEN] - 1
     sync = True
     for d in range(1, nv):
         i = lo + d
-        if lanes[i, L_ROAD] != row_first or lanes[i, L_K] != k_first or lanes[i, L_NLEN] - 1 != last_first:
+        if lanes[i, L_ROAD] != mode0 or lanes[i, L_K] != k0 or lanes[i, L_NLEN] - 1 != last0:
             sync = False
     for s in range(n_sub):
         # Gather this substep's road inputs into the block; the lane loops below then
         # touch B only (no aliasing question, so they vectorise). Past the road's
         # end (stepping after truncation) the last sample holds.
-        if sync:
-            kk = min(k_first + 1 + s, last_first)
-            o = (row_first * cap + kk) * 4
-            r0, r1, r2, r3 = flat[o], flat[o + 1], flat[o + 2], flat[o + 3]
+        if sync and mode0 == 0:
+            o = min(k0 + 1 + s, last0) * 4
+            r0, r1, r2, r3 = sh[o], sh[o + 1], sh[o + 2], sh[o + 3]
             for d in range(nv):
                 B[R_ROAD * W + d] = r0
                 B[(R_ROAD + 1) * W + d] = r1
                 B[(R_ROAD + 2) * W + d] = r2
                 B[(R_ROAD + 3) * W + d] = r3
+        elif sync:
+            o = (blk * cap + min(k0 + 1 + s, last0)) * 4 * W
+            for j in range(4):
+                for d in range(nv):
+                    B[(R_ROAD + j) * W + d] = ow[o + j * W + d]
         else:
             for d in range(nv):
                 i = lo + d
                 kk = min(lanes[i, L_K] + 1 + s, lanes[i, L_NLEN] - 1)
-                o = (lanes[i, L_ROAD] * cap + kk) * 4
-                B[R_ROAD * W + d] = flat[o]
-                B[(R_ROAD + 1) * W + d] = flat[o + 1]
-                B[(R_ROAD + 2) * W + d] = flat[o + 2]
-                B[(R_ROAD + 3) * W + d] = flat[o + 3]
+                if lanes[i, L_ROAD] == 0:
+                    o = kk * 4
+                    for j in range(4):
+                        B[(R_ROAD + j) * W + d] = sh[o + j]
+                else:
+                    o = (blk * cap + kk) * 4 * W + d
+                    for j in range(4):
+                        B[(R_ROAD + j) * W + d] = ow[o + j * W]
         if semi:
             for d in range(nv):
                 cf = B[R_CMD * W + d] + (B[R_ACT * W + d] - B[R_CMD * W + d]) * eta
@@ -623,7 +641,7 @@ def _block(B, blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, ou
             vec[i, 5], vec[i, 6] = B[(ROW_DAMP + 1) * W + d], B[(ROW_DAMP + 2) * W + d]  # passive
         for j in range(10):
             vec[i, 7 + j] = B[j * W + d]
-        _write_obs(B, d, c, table, lanes[i, L_ROAD], k, n_len, vdt[i], obs, i)
+        _write_obs(B, blk, d, c, shared, own, lanes[i, L_ROAD], k, n_len, vdt[i], obs, i)
 
 
 @nb.njit(inline="always")
@@ -636,7 +654,7 @@ def _first_bad_action(actions):  # pragma: no cover - compiled
 
 
 @nb.njit(parallel=True, cache=True)
-def _interval_parallel(Bs, c, table, lanes, vdt, actions, queue, head, obs, out, vec):  # pragma: no cover
+def _interval_parallel(Bs, c, shared, own, lanes, vdt, actions, queue, head, obs, out, vec):  # pragma: no cover
     bad = _first_bad_action(actions)
     if bad >= 0:
         return bad
@@ -644,12 +662,12 @@ def _interval_parallel(Bs, c, table, lanes, vdt, actions, queue, head, obs, out,
     slot_w = head % depth
     slot_r = (head + 1) % depth  # the command written `delay` steps ago
     for blk in nb.prange(Bs.shape[0]):
-        _block(Bs[blk], blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, out, vec)
+        _block(Bs[blk], blk, c, shared, own, lanes, vdt, actions, queue, slot_w, slot_r, obs, out, vec)
     return -1
 
 
 @nb.njit(cache=True)
-def _interval_serial(Bs, c, table, lanes, vdt, actions, queue, head, obs, out, vec):  # pragma: no cover
+def _interval_serial(Bs, c, shared, own, lanes, vdt, actions, queue, head, obs, out, vec):  # pragma: no cover
     bad = _first_bad_action(actions)
     if bad >= 0:
         return bad
@@ -657,12 +675,12 @@ def _interval_serial(Bs, c, table, lanes, vdt, actions, queue, head, obs, out, v
     slot_w = head % depth
     slot_r = (head + 1) % depth
     for blk in range(Bs.shape[0]):
-        _block(Bs[blk], blk, c, table, lanes, vdt, actions, queue, slot_w, slot_r, obs, out, vec)
+        _block(Bs[blk], blk, c, shared, own, lanes, vdt, actions, queue, slot_w, slot_r, obs, out, vec)
     return -1
 
 
 @nb.njit(cache=True)
-def _reset_kernel(Bs, c, table, lanes, vdt, queue, idx, S0, cmd0, obs):  # pragma: no cover
+def _reset_kernel(Bs, c, shared, own, lanes, vdt, queue, idx, S0, cmd0, obs):  # pragma: no cover
     """Put lanes idx at rest (state S0[:, m]) at sample 0 of their road; observe them."""
     W = LANES
     semi = c[_C_SEMI] > 0.0
@@ -684,15 +702,15 @@ def _reset_kernel(Bs, c, table, lanes, vdt, queue, idx, S0, cmd0, obs):  # pragm
         else:
             for r in range(15):
                 B[(ROW_KINV + r) * W + d] = B[(R_K0 + r) * W + d]
-        row = lanes[i, L_ROAD]
+        mode = lanes[i, L_ROAD]
         for j in range(4):
-            B[(R_ROAD + j) * W + d] = table[row, 0, j]
+            B[(R_ROAD + j) * W + d] = shared[0, j] if mode == 0 else own[blk, 0, j, d]
         for r in range(R_ACC, R_ACC + _N_ACC):
             B[r * W + d] = 0.0
         B[R_EP * W + d] = 0.0
         B[(R_EP + 1) * W + d] = 0.0
         lanes[i, L_K] = 0
-        _write_obs(B, d, c, table, row, 0, lanes[i, L_NLEN], vdt[i], obs, m)
+        _write_obs(B, blk, d, c, shared, own, mode, 0, lanes[i, L_NLEN], vdt[i], obs, m)
 
 
 @nb.njit(cache=True)
@@ -753,7 +771,11 @@ class LaneBatch:
         self.queue = np.zeros((self.n_lanes, int(queue_depth), 2))
         self.head = 0
         self.cmd0 = np.asarray(cmd0, dtype=np.float64)
-        self.table = np.zeros((1, 1, 4), dtype=np.float32)
+        n_blocks_ = self.blocks.shape[0]
+        self.shared = np.zeros((1, 4), dtype=np.float32)  # the road lanes may share
+        self.own = np.zeros((0, 1, 4, LANES), dtype=np.float32)  # per-lane roads, lazily
+        self._shared_src: tuple[object, ...] | None = None
+        self._n_blocks = n_blocks_
         # running wall time [s] of the (serial, parallel) builds; None: always serial
         self._cost: list[float] | None = [0.0, 0.0] if self.n_lanes > self.PARALLEL_MIN_LANES else None
         self._calls = 0
@@ -769,34 +791,63 @@ class LaneBatch:
             _set_coefficients_kernel(self.blocks, pad, np.ascontiguousarray(np.repeat(coef[:, :1], pad.size, 1)))
 
     # ---- roads
-    def allocate_table(self, n_rows: int, n_max: int) -> None:
-        """Grow the float32 road table to at least (n_rows, n_max, 4), keeping its rows."""
-        rows, cap = self.table.shape[0], self.table.shape[1]
-        if n_rows > rows or n_max > cap:
-            new = np.zeros((max(n_rows, rows), max(n_max, cap), 4), dtype=np.float32)
-            new[:rows, :cap] = self.table
-            self.table = new
+    @property
+    def loaded(self) -> bool:
+        """Whether every lane has a road (reset may run)."""
+        return bool((self.lanes[:, L_NLEN] > 0).all())
 
     def load_road(self, lane_ids: ArrayLike, road: Road, speed: float, dt: float,
-                  wheelbase: float, row: int | None = None) -> NDArray[np.float32]:  # fmt: skip
-        """Sample ``road`` into table row ``row`` (default: the lane's own row).
+                  wheelbase: float, shared: bool = False) -> None:  # fmt: skip
+        """Give lanes ``lane_ids`` the road inputs of ``road`` at ``speed``.
 
-        All ``lane_ids`` read that row. Returns the sampled (n, 4) view.
+        ``shared=True``: the lanes read the one shared table, (n, 4) float32, which is
+        resampled only if (road, speed, dt, wheelbase) changed; the caller makes sure
+        no other lane is still driving a different shared road. ``shared=False``:
+        each lane gets its own copy in the lane-interleaved table (n_blocks, n, 4,
+        16), allocated for all blocks on first use (201 MB for 1024 lanes on the
+        paper's road) and grown when a longer road comes.
         """
         ids = np.atleast_1d(np.asarray(lane_ids, dtype=np.int64))
         n = n_samples(road, speed, dt)
-        r = int(ids[0]) if row is None else int(row)
-        self.allocate_table(r + 1, n)
-        view = sample_road(road, speed, dt, wheelbase, self.table[r])
-        self.lanes[ids, L_ROAD] = r
+        if shared:
+            src = (road, float(speed), float(dt), float(wheelbase))
+            cur = self._shared_src
+            if cur is None or cur[0] is not road or cur[1:] != src[1:]:
+                if self.shared.shape[0] < n:
+                    self.shared = np.zeros((n, 4), dtype=np.float32)
+                sample_road(road, speed, dt, wheelbase, self.shared)
+                self._shared_src = src
+            self.lanes[ids, L_ROAD] = 0
+        else:
+            blocks, cap = self.own.shape[0], self.own.shape[1]
+            if blocks < self._n_blocks or cap < n:
+                new = np.zeros((self._n_blocks, max(cap, n), 4, LANES), dtype=np.float32)
+                new[:blocks, :cap] = self.own
+                self.own = new
+            samples = sample_road(road, speed, dt, wheelbase)
+            for i in ids:
+                blk, d = divmod(int(i), LANES)
+                self.own[blk, :n, :, d] = samples
+            self.lanes[ids, L_ROAD] = 1
         self.lanes[ids, L_NLEN] = n
         self.vdt[ids] = speed * dt
-        return view
+
+    def road_inputs(self, lane: int) -> NDArray[np.float32]:
+        """A copy of lane's road inputs [z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt], (n, 4) float32."""
+        n = int(self.lanes[lane, L_NLEN])
+        if self.lanes[lane, L_ROAD] == 0:
+            return self.shared[:n].copy()
+        blk, d = divmod(int(lane), LANES)
+        return self.own[blk, :n, :, d].copy()
 
     def road_start(self, lane_ids: ArrayLike) -> NDArray[np.float64]:
         """Road inputs at sample 0 of each lane, (m, 4) float64 (as the kernel sees them)."""
         ids = np.atleast_1d(np.asarray(lane_ids, dtype=np.int64))
-        return self.table[self.lanes[ids, L_ROAD], 0].astype(np.float64)
+        out = np.empty((ids.size, 4))
+        for m, i in enumerate(ids):
+            blk, d = divmod(int(i), LANES)
+            out[m] = self.shared[0] if self.lanes[i, L_ROAD] == 0 else self.own[blk, 0, :, d]
+        return out
 
     # ---- lanes
     def reset(self, lane_ids: ArrayLike, S0: NDArray[np.float64]) -> NDArray[np.float32]:
@@ -806,7 +857,7 @@ class LaneBatch:
         """
         ids = np.ascontiguousarray(np.atleast_1d(np.asarray(lane_ids, dtype=np.int64)))
         obs = np.empty((ids.size, self.obs_dim), dtype=np.float32)
-        _reset_kernel(self.blocks, self.consts, self.table, self.lanes, self.vdt, self.queue, ids,
+        _reset_kernel(self.blocks, self.consts, self.shared, self.own, self.lanes, self.vdt, self.queue, ids,
                       np.ascontiguousarray(S0, dtype=np.float64), self.cmd0, obs)  # fmt: skip
         return obs
 
@@ -826,7 +877,7 @@ class LaneBatch:
         use_par = self._choose()
         fn = _interval_parallel if use_par else _interval_serial
         t0 = time.perf_counter()
-        bad = fn(self.blocks, self.consts, self.table, self.lanes, self.vdt, actions, self.queue,
+        bad = fn(self.blocks, self.consts, self.shared, self.own, self.lanes, self.vdt, actions, self.queue,
                  self.head, obs, out, vec)  # fmt: skip
         if bad >= 0:
             raise ValueError(f"action of env {bad} is not finite: {actions[bad]!r}; actions must be finite numbers in [-1, 1]")

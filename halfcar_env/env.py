@@ -463,7 +463,6 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
         self._design_mode = cfg.mode == "design"
         self._batch = None if self._design_mode else cfg.make_batch(1)
         self._road_cache: dict[Any, Road] = {}
-        self._loaded: tuple[Road, float] | None = None  # (road, speed) in the table
         self._ref_objectives: tuple[Road, float, NDArray[np.float64]] | None = None
         self._checked: set[tuple[Any, float]] = {(DEFAULT_BAND, cfg.speed)}
         self.road: Road | None = None
@@ -520,10 +519,8 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
         else:
             batch = self._batch
             assert batch is not None
-            loaded = self._loaded
-            if loaded is None or loaded[0] is not road or loaded[1] != speed:
-                batch.load_road([0], road, speed, cfg.dt, cfg.params.wheelbase, row=0)
-                self._loaded = (road, speed)
+            # resampled only when the road or the speed changed (LaneBatch checks)
+            batch.load_road([0], road, speed, cfg.dt, cfg.params.wheelbase, shared=True)
             S0 = control.equilibrium(np.array(cfg.passive_design), cfg.params, batch.road_start([0]))
             obs = batch.reset([0], S0)[0]
             info["state"] = S0[:10, 0].copy()

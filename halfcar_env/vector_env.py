@@ -88,7 +88,6 @@ class HalfCarRoadVectorEnv(VectorEnv):
         self._batch = None if self._design_mode else cfg.make_batch(n)
         self._rngs: list[np.random.Generator | None] = [None] * n
         self._road_cache: dict[Any, Road] = {}
-        self._shared: tuple[Road, float] | None = None  # road in table row 0
         self._roads: list[Road | None] = [None] * n  # kept for rendering / design mode
         self.road_seeds = np.full(n, -1, dtype=np.int64)  # -1: a Road given in options
         self.speeds = np.full(n, cfg.speed)
@@ -131,8 +130,9 @@ class HalfCarRoadVectorEnv(VectorEnv):
         cfg = self.config
         speed = opts.get("speed", cfg.speed)
         keep = self._design_mode or self.render_mode is not None
-        # Table row 0 only ever holds the fixed road at the default speed, so lanes
-        # still driving it are never overwritten; any reset option gives per-lane rows.
+        # The shared table only ever holds the fixed road at the default speed, so
+        # lanes still driving it are never overwritten; any reset option gives the
+        # lanes their own copies.
         shared = not cfg.vary_road and not opts
         if shared:
             # no draw from the generators (as in a single env with a fixed road), one
@@ -143,14 +143,8 @@ class HalfCarRoadVectorEnv(VectorEnv):
             self.speeds[ids] = speed
             for i in ids:
                 self._roads[i] = road
-            if self._batch is not None:
-                if self._shared is None or self._shared[0] is not road or self._shared[1] != speed:
-                    self._batch.load_road(ids, road, speed, cfg.dt, cfg.params.wheelbase, row=0)
-                    self._shared = (road, speed)
-                else:
-                    self._batch.lanes[ids, control.L_ROAD] = 0
-                    self._batch.lanes[ids, control.L_NLEN] = control.n_samples(road, speed, cfg.dt)
-                    self._batch.vdt[ids] = speed * cfg.dt
+            if self._batch is not None:  # sampled once, then only pointed at
+                self._batch.load_road(ids, road, speed, cfg.dt, cfg.params.wheelbase, shared=True)
         else:
             for i in ids:
                 rng = self._rngs[i]
@@ -162,7 +156,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
                 self.speeds[i] = speed
                 self._roads[i] = road if keep else None
                 if self._batch is not None:
-                    self._batch.load_road([i], road, speed, cfg.dt, cfg.params.wheelbase, row=1 + int(i))
+                    self._batch.load_road([i], road, speed, cfg.dt, cfg.params.wheelbase)
         if self._batch is None:
             return np.zeros((ids.size, 3), dtype=np.float32)
         S0 = control.equilibrium(np.array(cfg.passive_design), cfg.params, self._batch.road_start(ids))
@@ -188,7 +182,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
             return self._design_step(a)
         batch = self._batch
         assert batch is not None
-        if batch.table.shape[1] == 1:
+        if not batch.loaded:
             raise RuntimeError("call reset() before step()")
         obs, out, vec = batch.step(np.ascontiguousarray(a))
         rewards = out[0].copy()

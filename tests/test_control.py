@@ -27,7 +27,7 @@ def make_batch(n: int = 1, road: hc.Road | None = None, **kwargs) -> tuple[C.Lan
     b = cfg.make_batch(n)
     road = road or short_road()
     for i in range(n):
-        b.load_road([i], road, cfg.speed, cfg.dt, P.wheelbase, row=i)
+        b.load_road([i], road, cfg.speed, cfg.dt, P.wheelbase)
     b.reset(np.arange(n), C.equilibrium(X, P, b.road_start(np.arange(n))))
     return b, cfg
 
@@ -57,7 +57,7 @@ def rollout(b: C.LaneBatch, actions: np.ndarray) -> tuple[np.ndarray, Outs]:
 
 
 def road_table(b: C.LaneBatch, lane: int = 0) -> np.ndarray:
-    return b.table[b.lanes[lane, C.L_ROAD], : b.lanes[lane, C.L_NLEN]].astype(np.float64)
+    return b.road_inputs(lane).astype(np.float64)
 
 
 def dense_reference(table: np.ndarray, n_steps: int, C_mat: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -310,7 +310,7 @@ def test_lanes_are_independent_and_builds_bit_identical(actuator: str) -> None:
     def batch(m: int, lanes: list[int]) -> C.LaneBatch:
         b, _ = make_batch(m, roads[0], **kw)
         for j, lane in enumerate(lanes):
-            b.load_road([j], roads[lane % 2], SPEED, DT, P.wheelbase, row=j)
+            b.load_road([j], roads[lane % 2], SPEED, DT, P.wheelbase, shared=(lane % 3 == 0 and lane % 2 == 0))
         b.reset(np.arange(m), C.equilibrium(X, P, b.road_start(np.arange(m))))
         return b
 
@@ -322,7 +322,7 @@ def test_lanes_are_independent_and_builds_bit_identical(actuator: str) -> None:
         for a in acts:
             obs = np.empty((n, b.obs_dim), np.float32)
             out, vec = np.empty((C.N_OUT, n)), np.empty((n, C.N_VEC))
-            assert fn(b.blocks, b.consts, b.table, b.lanes, b.vdt, a, b.queue, b.head, obs, out, vec) == -1
+            assert fn(b.blocks, b.consts, b.shared, b.own, b.lanes, b.vdt, a, b.queue, b.head, obs, out, vec) == -1
             b.head += 1
             obs_all.append(obs)
             out_all.append(out)

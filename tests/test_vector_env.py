@@ -102,7 +102,7 @@ def test_same_step_record_episode_statistics() -> None:
 def test_fixed_road_is_shared_and_seeds_are_per_env() -> None:
     fixed = make_vec(40, road_seed=3).unwrapped
     fixed.reset(seed=0)
-    assert fixed._batch.table.shape[0] == 1  # one float32 copy for all sub-envs
+    assert fixed._batch.own.shape[0] == 0  # one float32 copy for all sub-envs, no per-env table
     assert (fixed.road_seeds == 3).all()
     varied = make_vec(4).unwrapped
     varied.reset(seed=[5, 6, 7, 8])
