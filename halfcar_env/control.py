@@ -444,53 +444,59 @@ def _road_z(shared, own, mode, blk, d, k):  # pragma: no cover - compiled
 
 
 @nb.njit
-def _write_obs(B, blk, d, c, shared, own, mode, k, n_len, vdt, obs, i):  # pragma: no cover - compiled
-    """Observation of lane d of block blk (global lane i) at sample k into obs[i]."""
+def _write_obs(B, d, c, obs, i):  # pragma: no cover - compiled
+    """Observation of lane d (global lane i), all but the preview, into obs[i].
+
+    Returns the number of entries written. (Kept free of the road tables: passing
+    them costs ~30 ns a lane; the preview has its own function.)
+    """
     W = LANES
     a, b = c[_C_VEH + 7], c[_C_VEH + 8]
-    acc_c, acc_s, acc_t = B[10 * W + d], B[11 * W + d], B[12 * W + d]
-    acc_f, acc_r = B[13 * W + d], B[14 * W + d]
-    x_s, x_t, x_f, x_r = B[1 * W + d], B[2 * W + d], B[3 * W + d], B[4 * W + d]
-    v_s, v_t, v_f, v_r = B[6 * W + d], B[7 * W + d], B[8 * W + d], B[9 * W + d]
     if c[_C_FULL] > 0.0:
         for j in range(10):
             obs[i, j] = _clip_obs(B[j * W + d])
         for j in range(4):
             obs[i, 10 + j] = _clip_obs(B[(R_ROAD + j) * W + d])
-        n0 = 14
-        pscale = 1.0
-    else:
-        # sensors / SENSOR_SCALES (the table in the env docstring)
-        obs[i, 0] = _clip_obs(acc_c)
-        obs[i, 1] = _clip_obs(acc_s - a * acc_t)
-        obs[i, 2] = _clip_obs(acc_s + b * acc_t)
-        # multiplications by 1/scale: divisions cost ~20 ns a lane here
-        obs[i, 3] = _clip_obs((x_s - a * x_t - x_f) * 100.0)
-        obs[i, 4] = _clip_obs((x_s + b * x_t - x_r) * 100.0)
-        obs[i, 5] = _clip_obs((v_s - a * v_t - v_f) * 10.0)
-        obs[i, 6] = _clip_obs((v_s + b * v_t - v_r) * 10.0)
-        obs[i, 7] = _clip_obs((v_s - a * v_t) * 10.0)
-        obs[i, 8] = _clip_obs((v_s + b * v_t) * 10.0)
-        obs[i, 9] = _clip_obs(acc_f * 0.1)
-        obs[i, 10] = _clip_obs(acc_r * 0.1)
-        n0 = 11
-        pscale = 1.0 / PREVIEW_SCALE
+        return 14
+    acc_c, acc_s, acc_t = B[10 * W + d], B[11 * W + d], B[12 * W + d]
+    x_s, x_t, x_f, x_r = B[1 * W + d], B[2 * W + d], B[3 * W + d], B[4 * W + d]
+    v_s, v_t, v_f, v_r = B[6 * W + d], B[7 * W + d], B[8 * W + d], B[9 * W + d]
+    # sensors / SENSOR_SCALES (the table in the env docstring); multiplications by
+    # 1/scale because the divisions showed in the profile
+    obs[i, 0] = _clip_obs(acc_c)
+    obs[i, 1] = _clip_obs(acc_s - a * acc_t)
+    obs[i, 2] = _clip_obs(acc_s + b * acc_t)
+    obs[i, 3] = _clip_obs((x_s - a * x_t - x_f) * 100.0)
+    obs[i, 4] = _clip_obs((x_s + b * x_t - x_r) * 100.0)
+    obs[i, 5] = _clip_obs((v_s - a * v_t - v_f) * 10.0)
+    obs[i, 6] = _clip_obs((v_s + b * v_t - v_r) * 10.0)
+    obs[i, 7] = _clip_obs((v_s - a * v_t) * 10.0)
+    obs[i, 8] = _clip_obs((v_s + b * v_t) * 10.0)
+    obs[i, 9] = _clip_obs(B[13 * W + d] * 0.1)
+    obs[i, 10] = _clip_obs(B[14 * W + d] * 0.1)
+    return 11
+
+
+@nb.njit
+def _write_preview(B, blk, d, c, shared, own, mode, k, n_len, vdt, obs, i, n0):  # pragma: no cover
+    """Preview heights of lane (blk, d) at sample k into obs[i, n0:]."""
+    W = LANES
     n_prev = int(c[_C_NPREV])
-    if n_prev > 0:
-        z_now = B[R_ROAD * W + d]
-        last = n_len - 1
-        step = c[_C_DPREV] / n_prev / vdt  # samples of v dt between preview points
-        for j in range(n_prev):
-            # distance (j+1) D / P ahead; linear interpolation of the sampled
-            # front-wheel heights, held past the road's end
-            pos = k + step * (j + 1)
-            i0 = int(math.floor(pos))
-            if i0 >= last:
-                z = _road_z(shared, own, mode, blk, d, last)
-            else:
-                frac = pos - i0
-                z = (1.0 - frac) * _road_z(shared, own, mode, blk, d, i0) + frac * _road_z(shared, own, mode, blk, d, i0 + 1)
-            obs[i, n0 + j] = _clip_obs((z - z_now) * pscale)
+    pscale = 1.0 if c[_C_FULL] > 0.0 else 1.0 / PREVIEW_SCALE
+    z_now = B[R_ROAD * W + d]
+    last = n_len - 1
+    step = c[_C_DPREV] / n_prev / vdt  # samples of v dt between preview points
+    for j in range(n_prev):
+        # distance (j+1) D / P ahead; linear interpolation of the sampled front-wheel
+        # heights, held past the road's end
+        pos = k + step * (j + 1)
+        i0 = int(math.floor(pos))
+        if i0 >= last:
+            z = _road_z(shared, own, mode, blk, d, last)
+        else:
+            frac = pos - i0
+            z = (1.0 - frac) * _road_z(shared, own, mode, blk, d, i0) + frac * _road_z(shared, own, mode, blk, d, i0 + 1)
+        obs[i, n0 + j] = _clip_obs((z - z_now) * pscale)
 
 
 @nb.njit(fastmath={"contract"})
@@ -641,7 +647,9 @@ def _block(B, blk, c, shared, own, lanes, vdt, actions, queue, slot_w, slot_r, o
             vec[i, 5], vec[i, 6] = B[(ROW_DAMP + 1) * W + d], B[(ROW_DAMP + 2) * W + d]  # passive
         for j in range(10):
             vec[i, 7 + j] = B[j * W + d]
-        _write_obs(B, blk, d, c, shared, own, lanes[i, L_ROAD], k, n_len, vdt[i], obs, i)
+        n0 = _write_obs(B, d, c, obs, i)
+        if c[_C_NPREV] > 0.0:
+            _write_preview(B, blk, d, c, shared, own, lanes[i, L_ROAD], k, n_len, vdt[i], obs, i, n0)
 
 
 @nb.njit(inline="always")
@@ -710,7 +718,9 @@ def _reset_kernel(Bs, c, shared, own, lanes, vdt, queue, idx, S0, cmd0, obs):  #
         B[R_EP * W + d] = 0.0
         B[(R_EP + 1) * W + d] = 0.0
         lanes[i, L_K] = 0
-        _write_obs(B, blk, d, c, shared, own, mode, 0, lanes[i, L_NLEN], vdt[i], obs, m)
+        n0 = _write_obs(B, d, c, obs, m)
+        if c[_C_NPREV] > 0.0:
+            _write_preview(B, blk, d, c, shared, own, mode, 0, lanes[i, L_NLEN], vdt[i], obs, m, n0)
 
 
 @nb.njit(cache=True)
