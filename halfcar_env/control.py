@@ -251,7 +251,8 @@ def reward_terms(
 
     ``-w (mean acc^2 / (1 m/s^2)^2)``, ``-w (mean defl^2 / (0.005 m)^2)`` front and
     rear, ``-w mean(u^2) / max_force^2`` (u: the two actuator forces, averaged).
-    The kernel computes exactly this with :func:`_reward`; this is the reference.
+    The kernel computes the same (to rounding) from :func:`_reward_factors`; this is
+    the reference.
     """
     w = [float(x) for x in weights]
     return np.stack(
@@ -423,13 +424,10 @@ def _accumulate(B, d, veh, kt, u_f, u_r, lim):  # pragma: no cover - compiled
 
 
 @nb.njit(inline="always")
-def _reward(m_acc2, m_ef2, m_er2, m_eff, w_acc, w_f, w_r, w_u, fmax):  # pragma: no cover
-    """Weighted reward terms; the compiled twin of :func:`reward_terms`."""
-    r_acc = -w_acc * m_acc2 / (1.0 * 1.0)
-    r_f = -w_f * m_ef2 / (0.005 * 0.005)
-    r_r = -w_r * m_er2 / (0.005 * 0.005)
-    r_u = -w_u * m_eff / (fmax * fmax)
-    return r_acc, r_f, r_r, r_u
+def _reward_factors(w_acc, w_f, w_r, w_u, fmax):  # pragma: no cover - compiled
+    """Weights over the squared normalisers of :func:`reward_terms` (once per block:
+    per-lane divisions showed in the profile)."""
+    return w_acc / (1.0 * 1.0), w_f / (0.005 * 0.005), w_r / (0.005 * 0.005), w_u / (fmax * fmax)
 
 
 @nb.njit(inline="always")
@@ -610,6 +608,7 @@ def _block(B, blk, c, shared, own, lanes, vdt, actions, queue, slot_w, slot_r, o
                 _accumulate(B, d, veh, kt, u_f, u_r, lim)
 
     inv = 1.0 / n_sub
+    g_acc, g_f, g_r, g_u = _reward_factors(c[_C_WACC], c[_C_WF], c[_C_WR], c[_C_WU], fmax)
     for d in range(nv):
         i = lo + d
         k = lanes[i, L_K] + n_sub
@@ -624,7 +623,7 @@ def _block(B, blk, c, shared, own, lanes, vdt, actions, queue, slot_w, slot_r, o
         lifts = B[A + 6 * W]
         B[R_EP * W + d] += hits
         B[(R_EP + 1) * W + d] += lifts
-        r_acc, r_f, r_r, r_u = _reward(m_acc2, m_ef2, m_er2, m_eff, c[_C_WACC], c[_C_WF], c[_C_WR], c[_C_WU], fmax)
+        r_acc, r_f, r_r, r_u = -g_acc * m_acc2, -g_f * m_ef2, -g_r * m_er2, -g_u * m_eff
         # out is (N_OUT, n): each scalar one contiguous row for the vector env's infos
         out[0, i] = r_acc + r_f + r_r + r_u
         out[1, i], out[2, i], out[3, i], out[4, i] = r_acc, r_f, r_r, r_u
