@@ -2,9 +2,8 @@
 
 Physics side of the Gymnasium environment (no gymnasium import), in the style of
 Gymnasium's ``envs/phys2d/cartpole.py``: compiled pure functions over explicit
-arrays, plus :class:`LaneBatch`, a thin container owning those arrays so the single
-env and the native vector env share one code path (and so step for step the same
-numbers).
+arrays. :class:`halfcar_env.lanes.LaneBatch` owns those arrays, so the single env and
+the native vector env share one code path (and so step for step the same numbers).
 
 One *control step* advances every lane by ``n_sub`` Newmark substeps of ``dt``
 through :func:`halfcar_env.newmark._lane_step`, the one Newmark update of the
@@ -26,15 +25,7 @@ package (no second copy of the dynamics), holding the commanded action:
   steps earlier (a ring buffer per lane); before it arrives the actuator holds its
   reset command (0 N; the passive damping, clipped, when semi-active).
 
-Road storage. Lanes read their road inputs ``[z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt]`` per
-substep from float32 tables; the tire forcing of eq. (13), ``k_t z_R + c_t dz_R/dt``,
-is formed in float64 inside the kernel. Lanes on one road (a fixed ``road_seed``,
-the single env) share one (n, 4) table; lanes with their own roads keep them in a
-lane-interleaved (n_blocks, n, 4, 16) table, so the 16 lanes of a block in step read
-each substep's inputs as 4 contiguous runs. At the paper's road (12 296 samples)
-that is 197 kB per lane, **201 MB for 1024 envs** (float64 would double it; a
-node-level Hermite road would cost 326 kB per lane). float32 keeps 7 significant
-digits: the height error is < 1e-9 m, far below the mm-scale responses.
+Road inputs come from float32 tables (see lanes.py for the storage and its memory).
 
 Per interval the driver accumulates the means of seat acceleration^2, front/rear
 tire deflection^2 (the signals of eqs. 22-24), actuator power and effort, and
@@ -59,7 +50,6 @@ and lane i of a vector env all agree bit for bit (tested). Full fast-math (with
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Sequence
 from typing import Final
 
@@ -70,8 +60,6 @@ from numpy.typing import ArrayLike, NDArray
 from . import newmark
 from .newmark import LANES, ROW_DAMP, ROW_KINV, ROWS, _lane_step
 from .params import VehicleParams
-from .road import Road
-from .simulate import equilibrium_state, lane_coefficients
 
 __all__ = [
     "ACTUATORS",
@@ -84,11 +72,9 @@ __all__ = [
     "SENSOR_NAMES",
     "SENSOR_SCALES",
     "SENSOR_UNITS",
-    "LaneBatch",
     "kernel_constants",
     "observation_layout",
     "reward_terms",
-    "sample_road",
 ]
 
 _FASTMATH = newmark._FASTMATH
@@ -264,71 +250,6 @@ def reward_terms(
         ],
         axis=-1,
     )
-
-
-# ------------------------------------------------------------------ road sampling
-
-
-@nb.njit(cache=True)
-def _sample_kernel(xn, yn, sn, speed, dt, wheelbase, out):  # pragma: no cover - compiled
-    """Road inputs under both wheels at t_k = k dt into out (n, 4).
-
-    The same arithmetic, in the same order, as ``Road.evaluate`` (so the samples are
-    bit for bit those of ``Road.sample``), with a moving node index instead of a
-    binary search because the sample distances increase.
-    """
-    m = xn.shape[0]
-    for wheel in range(2):
-        shift = 0.0 if wheel == 0 else wheelbase  # eq. (20): the rear lags by wb / v
-        col = 2 * wheel
-        i = 0
-        for k in range(out.shape[0]):
-            x = speed * (k * dt) - shift  # Road.sample: t = arange(n) * dt; x = v t
-            while i + 1 < m and xn[i + 1] <= x:
-                i += 1
-            j = min(i, m - 2)
-            h = xn[j + 1] - xn[j]
-            t = (x - xn[j]) / h
-            t = min(max(t, 0.0), 1.0)  # x < 0 -> y_0, x > L -> y_L (flat lead-in / run-out)
-            t2 = t * t
-            t3 = t2 * t
-            y0, y1 = yn[j], yn[j + 1]
-            m0, m1 = sn[j], sn[j + 1]
-            # grouped as Road.evaluate groups them: (h00 y0 + h10 h m0) + (h01 y1 + h11 h m1)
-            height = (2.0 * t3 - 3.0 * t2 + 1.0) * y0 + (t3 - 2.0 * t2 + t) * h * m0
-            height += (3.0 * t2 - 2.0 * t3) * y1 + (t3 - t2) * h * m1
-            slope = (6.0 * t2 - 6.0 * t) * (y0 - y1) / h + (3.0 * t2 - 4.0 * t + 1.0) * m0
-            slope += (3.0 * t2 - 2.0 * t) * m1
-            if x < 0.0 or x > xn[m - 1]:
-                slope = 0.0
-            out[k, col] = height
-            out[k, col + 1] = speed * slope  # dz_R/dt = v dy/dx (NOTES item 3)
-
-
-def n_samples(road: Road, speed: float, dt: float) -> int:
-    """Number of time samples of ``road`` at (speed, dt), as ``Road.sample`` counts them."""
-    return math.floor(road.length / speed / dt + 1e-9) + 1
-
-
-def sample_road(
-    road: Road, speed: float, dt: float, wheelbase: float, out: NDArray[np.floating] | None = None
-) -> NDArray[np.floating]:
-    """Road inputs ``[z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt]`` per sample, shape (n, 4).
-
-    The values of ``road.sample(speed, dt, wheelbase)`` (tested bit for bit in
-    float64), written straight into ``out`` (float32 for the control table) without
-    filling the road's sample cache, ~20x faster than the numpy path.
-    """
-    n = n_samples(road, speed, dt)
-    if out is None:
-        out = np.empty((n, 4), dtype=np.float32)
-    elif out.shape[0] < n or out.shape[1:] != (4,):
-        raise ValueError(f"out must have shape (>= {n}, 4), got {out.shape}")
-    _sample_kernel(
-        np.asarray(road.x_nodes, dtype=np.float64), np.asarray(road.y_nodes, dtype=np.float64),
-        np.asarray(road.dydx_nodes, dtype=np.float64), float(speed), float(dt), float(wheelbase), out[:n],
-    )  # fmt: skip
-    return out[:n]
 
 
 # ------------------------------------------------------------------ compiled lane parts
@@ -749,204 +670,3 @@ def _gather_state_kernel(Bs, n_lanes, out):  # pragma: no cover - compiled
             out[i, r] = B[r * W + d]
 
 
-# ------------------------------------------------------------------ the container
-
-
-class LaneBatch:
-    """The arrays of N control lanes and the calls that advance them.
-
-    Not thread safe; pickles (plain numpy arrays). Typical use::
-
-        batch = LaneBatch(n, consts, coef, queue_depth=delay + 1)
-        batch.load_road(lane_ids, road, speed)        # per lane, or shared
-        obs = batch.reset(lane_ids, S0)               # S0: equilibrium states
-        obs, out = batch.step(actions)                # (n, 2) in [-1, 1]
-    """
-
-    #: Above this many lanes the prange build runs (thread wake-up ~10 us).
-    PARALLEL_MIN_LANES: Final[int] = 64
-
-    def __init__(self, n_lanes: int, consts: NDArray[np.float64], coef: NDArray[np.float64],
-                 obs_dim: int, queue_depth: int = 1, cmd0: ArrayLike = (0.0, 0.0)) -> None:  # fmt: skip
-        if n_lanes < 1:
-            raise ValueError(f"n_lanes must be >= 1, got {n_lanes}")
-        self.n_lanes = int(n_lanes)
-        self.consts = np.ascontiguousarray(consts, dtype=np.float64)
-        self.obs_dim = int(obs_dim)
-        n_blocks = -(-self.n_lanes // LANES)
-        self.blocks = np.zeros((n_blocks, CROWS * LANES))
-        self.lanes = np.zeros((self.n_lanes, _N_LANE_INTS), dtype=np.int64)
-        self.vdt = np.ones(self.n_lanes)
-        self.queue = np.zeros((self.n_lanes, int(queue_depth), 2))
-        self.head = 0
-        self.cmd0 = np.asarray(cmd0, dtype=np.float64)
-        n_blocks_ = self.blocks.shape[0]
-        self.shared = np.zeros((1, 4), dtype=np.float32)  # the road lanes may share
-        self.own = np.zeros((0, 1, 4, LANES), dtype=np.float32)  # per-lane roads, lazily
-        self._shared_src: tuple[object, ...] | None = None
-        self._n_blocks = n_blocks_
-        # running wall time [s] of the (serial, parallel) builds; None: always serial
-        self._cost: list[float] | None = [0.0, 0.0] if self.n_lanes > self.PARALLEL_MIN_LANES else None
-        self._calls = 0
-        self._timed = [0, 0]
-        coef = np.asarray(coef, dtype=np.float64)
-        if coef.ndim == 1:
-            coef = np.repeat(coef[:, None], self.n_lanes, axis=1)
-        # Padding lanes of the last block are never stepped; they get lane 0's
-        # coefficients only so that every row of a block holds valid numbers.
-        pad = np.arange(self.n_lanes, n_blocks * LANES)
-        _set_coefficients_kernel(self.blocks, np.arange(self.n_lanes), np.ascontiguousarray(coef))
-        if pad.size:
-            _set_coefficients_kernel(self.blocks, pad, np.ascontiguousarray(np.repeat(coef[:, :1], pad.size, 1)))
-
-    # ---- roads
-    @property
-    def loaded(self) -> bool:
-        """Whether every lane has a road (reset may run)."""
-        return bool((self.lanes[:, L_NLEN] > 0).all())
-
-    def load_road(self, lane_ids: ArrayLike, road: Road, speed: float, dt: float,
-                  wheelbase: float, shared: bool = False) -> None:  # fmt: skip
-        """Give lanes ``lane_ids`` the road inputs of ``road`` at ``speed``.
-
-        ``shared=True``: the lanes read the one shared table, (n, 4) float32, which is
-        resampled only if (road, speed, dt, wheelbase) changed; the caller makes sure
-        no other lane is still driving a different shared road. ``shared=False``:
-        each lane gets its own copy in the lane-interleaved table (n_blocks, n, 4,
-        16), allocated for all blocks on first use (201 MB for 1024 lanes on the
-        paper's road) and grown when a longer road comes.
-        """
-        ids = np.atleast_1d(np.asarray(lane_ids, dtype=np.int64))
-        n = n_samples(road, speed, dt)
-        if shared:
-            src = (road, float(speed), float(dt), float(wheelbase))
-            cur = self._shared_src
-            if cur is None or cur[0] is not road or cur[1:] != src[1:]:
-                if self.shared.shape[0] < n:
-                    self.shared = np.zeros((n, 4), dtype=np.float32)
-                sample_road(road, speed, dt, wheelbase, self.shared)
-                self._shared_src = src
-            self.lanes[ids, L_ROAD] = 0
-        else:
-            blocks, cap = self.own.shape[0], self.own.shape[1]
-            if blocks < self._n_blocks or cap < n:
-                new = np.zeros((self._n_blocks, max(cap, n), 4, LANES), dtype=np.float32)
-                new[:blocks, :cap] = self.own
-                self.own = new
-            samples = sample_road(road, speed, dt, wheelbase)
-            for i in ids:
-                blk, d = divmod(int(i), LANES)
-                self.own[blk, :n, :, d] = samples
-            self.lanes[ids, L_ROAD] = 1
-        self.lanes[ids, L_NLEN] = n
-        self.vdt[ids] = speed * dt
-
-    def road_inputs(self, lane: int) -> NDArray[np.float32]:
-        """A copy of lane's road inputs [z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt], (n, 4) float32."""
-        n = int(self.lanes[lane, L_NLEN])
-        if self.lanes[lane, L_ROAD] == 0:
-            return self.shared[:n].copy()
-        blk, d = divmod(int(lane), LANES)
-        return self.own[blk, :n, :, d].copy()
-
-    def road_start(self, lane_ids: ArrayLike) -> NDArray[np.float64]:
-        """Road inputs at sample 0 of each lane, (m, 4) float64 (as the kernel sees them)."""
-        ids = np.atleast_1d(np.asarray(lane_ids, dtype=np.int64))
-        out = np.empty((ids.size, 4))
-        for m, i in enumerate(ids):
-            blk, d = divmod(int(i), LANES)
-            out[m] = self.shared[0] if self.lanes[i, L_ROAD] == 0 else self.own[blk, 0, :, d]
-        return out
-
-    # ---- lanes
-    def reset(self, lane_ids: ArrayLike, S0: NDArray[np.float64]) -> NDArray[np.float32]:
-        """Put lanes at rest in state S0 (15, m) at the start of their roads.
-
-        Returns their observations, (m, obs_dim) float32 (a fresh array).
-        """
-        ids = np.ascontiguousarray(np.atleast_1d(np.asarray(lane_ids, dtype=np.int64)))
-        obs = np.empty((ids.size, self.obs_dim), dtype=np.float32)
-        _reset_kernel(self.blocks, self.consts, self.shared, self.own, self.lanes, self.vdt, self.queue, ids,
-                      np.ascontiguousarray(S0, dtype=np.float64), self.cmd0, obs)  # fmt: skip
-        return obs
-
-    def step(self, actions: NDArray[np.float64]) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.float64]]:
-        """Advance every lane one control interval under ``actions`` (n, 2) float64.
-
-        Returns fresh arrays (obs (n, obs_dim) float32, out (N_OUT, n) with the rows of
-        :data:`OUT`, vec (n, N_VEC) with the columns of :data:`VEC`). Raises
-        ValueError for a non-finite action (before any state changes).
-        """
-        n = self.n_lanes
-        obs = np.empty((n, self.obs_dim), dtype=np.float32)
-        # rows padded by 8 lanes: a row stride that is a multiple of 4 kB maps every
-        # scalar of a lane to the same L1 set (measured: +60 ns a lane)
-        out = np.empty((N_OUT, n + 8))[:, :n]
-        vec = np.empty((n, N_VEC))
-        use_par = self._choose()
-        fn = _interval_parallel if use_par else _interval_serial
-        t0 = time.perf_counter()
-        bad = fn(self.blocks, self.consts, self.shared, self.own, self.lanes, self.vdt, actions, self.queue,
-                 self.head, obs, out, vec)  # fmt: skip
-        if bad >= 0:
-            raise ValueError(f"action of env {bad} is not finite: {actions[bad]!r}; actions must be finite numbers in [-1, 1]")
-        if self._cost is not None:
-            j = 1 if use_par else 0
-            dt = time.perf_counter() - t0
-            m = self._timed[j]
-            self._timed[j] = m + 1
-            if m == 1:  # the first call of a build may include loading or compiling it
-                self._cost[j] = dt
-            elif m > 1:
-                self._cost[j] = 0.9 * self._cost[j] + 0.1 * dt
-        self.head += 1
-        return obs, out, vec
-
-    def _choose(self) -> bool:
-        """Parallel or serial build for this call (both give bit-identical results).
-
-        Small batches always run serially. Large ones keep a running mean of the wall
-        time of each build and take the cheaper, re-timing the other now and then
-        (every 64 calls, less often the slower it was, at most every 4096): on a busy
-        machine (other processes, torch threads) a fork-join region can wait
-        milliseconds for a descheduled worker, and the serial build then wins.
-        """
-        if self._cost is None:
-            return False
-        self._calls += 1
-        ser, par = self._cost
-        if min(self._timed) < 2:
-            return self._timed[1] < 2  # time each build twice first
-        cheaper_par = par <= ser
-        ratio = max(ser, par) / min(ser, par)
-        period = 64 * int(min(64.0, max(1.0, ratio)))
-        return cheaper_par if self._calls % period else not cheaper_par
-
-    def states(self) -> NDArray[np.float64]:
-        """x, v, a of every lane, shape (n, 15) [SI]."""
-        out = np.empty((self.n_lanes, 15))
-        _gather_state_kernel(self.blocks, self.n_lanes, out)
-        return out
-
-    def sample_index(self) -> NDArray[np.int64]:
-        """The current sample index k of every lane (t = k dt)."""
-        return self.lanes[:, L_K].copy()
-
-
-def equilibrium(design: NDArray[np.float64], params: VehicleParams, road0: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Rest states (15, m) on the road heights road0 (m, 4), for one passive design.
-
-    One ``simulate.equilibrium_state`` solve per distinct road start (lanes on a
-    shared road need one).
-    """
-    uniq, inverse = np.unique(road0, axis=0, return_inverse=True)
-    X = design[None, :]
-    states = np.empty((15, uniq.shape[0]))
-    for j, (z_f, zd_f, z_r, zd_r) in enumerate(uniq.tolist()):
-        states[:, j] = equilibrium_state(X, params, z_f, zd_f, z_r, zd_r)[:, 0]
-    return np.ascontiguousarray(states[:, np.ravel(inverse)])
-
-
-def passive_coefficients(design: NDArray[np.float64], params: VehicleParams, dt: float) -> NDArray[np.float64]:
-    """Kernel coefficients (18,) of one passive design: packed K_hat^-1, c_s, c_f, c_r."""
-    return lane_coefficients(design[None, :], params, newmark.newmark_constants(dt))[:, 0]

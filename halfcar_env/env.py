@@ -18,7 +18,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import ArrayLike, NDArray
 
-from . import control
+from . import control, lanes
 from .params import DEFAULT_DESIGN, VehicleParams, as_design_array, design_from_unit
 from .road import DEFAULT_BAND, ISO8608_LIMITS, Road
 from .simulate import PAPER_SPEED, check_time_step, evaluate_designs
@@ -225,10 +225,10 @@ class EnvConfig:
         d = self.passive_design
         return np.clip(np.array([d[3], d[5]]), self.c_min, self.c_max)
 
-    def make_batch(self, n: int) -> control.LaneBatch:
+    def make_batch(self, n: int) -> lanes.LaneBatch:
         design = np.array(self.passive_design)
-        return control.LaneBatch(
-            n, self.kernel_constants(), control.passive_coefficients(design, self.params, self.dt),
+        return lanes.LaneBatch(
+            n, self.kernel_constants(), lanes.passive_coefficients(design, self.params, self.dt),
             self.obs_dim, queue_depth=self.actuator_delay + 1, cmd0=self.reset_command(),
         )  # fmt: skip
 
@@ -521,7 +521,7 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
             assert batch is not None
             # resampled only when the road or the speed changed (LaneBatch checks)
             batch.load_road([0], road, speed, cfg.dt, cfg.params.wheelbase, shared=True)
-            S0 = control.equilibrium(np.array(cfg.passive_design), cfg.params, batch.road_start([0]))
+            S0 = lanes.equilibrium(np.array(cfg.passive_design), cfg.params, batch.road_start([0]))
             obs = batch.reset([0], S0)[0]
             info["state"] = S0[:10, 0].copy()
         self._last_obs = obs

@@ -2,7 +2,7 @@
 
 ``gym.make_vec("HalfCarRoad-v0", num_envs=N, vectorization_mode="vector_entry_point",
 **kwargs)`` builds it with the same kwargs as the single env (plus ``autoreset_mode``).
-Every step advances all N lanes of one :class:`control.LaneBatch` through one
+Every step advances all N lanes of one :class:`lanes.LaneBatch` through one
 compiled call (prange over lane blocks), the same code the single env runs, so
 sub-env i of a vector env reset with ``seed=s`` reproduces, step for step and bit for
 bit, a single env reset with ``seed=s + i`` (including later autoresets: each
@@ -35,7 +35,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import ArrayLike, NDArray
 
-from . import control
+from . import control, lanes
 from .env import EnvConfig, draw_road, parse_reset_options
 from .params import DEFAULT_DESIGN, design_from_unit
 from .road import DEFAULT_BAND, Road
@@ -159,7 +159,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
                     self._batch.load_road([i], road, speed, cfg.dt, cfg.params.wheelbase)
         if self._batch is None:
             return np.zeros((ids.size, 3), dtype=np.float32)
-        S0 = control.equilibrium(np.array(cfg.passive_design), cfg.params, self._batch.road_start(ids))
+        S0 = lanes.equilibrium(np.array(cfg.passive_design), cfg.params, self._batch.road_start(ids))
         return self._batch.reset(ids, S0)
 
     def _check(self, road: Road, speed: float) -> None:

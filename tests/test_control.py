@@ -8,6 +8,7 @@ from reference import dense_newmark
 
 import halfcar_env as hc
 from halfcar_env import control as C
+from halfcar_env import lanes as L
 from halfcar_env import newmark
 from halfcar_env.env import EnvConfig
 
@@ -21,14 +22,14 @@ def short_road(seed: int = 3) -> hc.Road:
     return hc.Road.iso8608("ABC", [10.0, 10.0, 10.0], seed=seed)
 
 
-def make_batch(n: int = 1, road: hc.Road | None = None, **kwargs) -> tuple[C.LaneBatch, EnvConfig]:
+def make_batch(n: int = 1, road: hc.Road | None = None, **kwargs) -> tuple[L.LaneBatch, EnvConfig]:
     kwargs.setdefault("observation", "full_state")
     cfg = EnvConfig.from_kwargs(road_seed=0, **kwargs)
     b = cfg.make_batch(n)
     road = road or short_road()
     for i in range(n):
         b.load_road([i], road, cfg.speed, cfg.dt, P.wheelbase)
-    b.reset(np.arange(n), C.equilibrium(X, P, b.road_start(np.arange(n))))
+    b.reset(np.arange(n), L.equilibrium(X, P, b.road_start(np.arange(n))))
     return b, cfg
 
 
@@ -45,7 +46,7 @@ class Outs:
         return self.vec[:, lane, C.VEC[name]]
 
 
-def rollout(b: C.LaneBatch, actions: np.ndarray) -> tuple[np.ndarray, Outs]:
+def rollout(b: L.LaneBatch, actions: np.ndarray) -> tuple[np.ndarray, Outs]:
     """Obs (steps, n, obs) and outputs under actions (steps, n, 2)."""
     obs, outs, vecs = [], [], []
     for a in actions:
@@ -56,7 +57,7 @@ def rollout(b: C.LaneBatch, actions: np.ndarray) -> tuple[np.ndarray, Outs]:
     return np.array(obs), Outs(np.array(outs), np.array(vecs))
 
 
-def road_table(b: C.LaneBatch, lane: int = 0) -> np.ndarray:
+def road_table(b: L.LaneBatch, lane: int = 0) -> np.ndarray:
     return b.road_inputs(lane).astype(np.float64)
 
 
@@ -67,7 +68,7 @@ def dense_reference(table: np.ndarray, n_steps: int, C_mat: np.ndarray, u: np.nd
     F[:, 3] = P.k_tf * table[:n_steps, 0] + P.c_tf * table[:n_steps, 1]  # eq. (13)
     F[:, 4] = P.k_tr * table[:n_steps, 2] + P.c_tr * table[:n_steps, 3]
     F[1:] += hc.actuator_matrix(P) @ u
-    x0 = C.equilibrium(X, P, table[:1])[:, 0]
+    x0 = L.equilibrium(X, P, table[:1])[:, 0]
     return dense_newmark(M, C_mat, K, F, x0[:5], x0[5:10], DT)
 
 
@@ -79,17 +80,17 @@ def test_sample_road_matches_road_sample(speed: float) -> None:
     for road in (short_road(1), hc.Road.from_samples([0.0, 0.7, 1.1, 3.0, 9.5, 12.0], [0, 0.01, -0.02, 0.0, 0.03, 0.01])):
         ri = road.sample(speed, DT, P.wheelbase)
         ref = np.stack([ri.z_front, ri.zd_front, ri.z_rear, ri.zd_rear], axis=1)
-        got = C.sample_road(road, speed, DT, P.wheelbase, out=np.empty((ref.shape[0] + 5, 4)))
+        got = L.sample_road(road, speed, DT, P.wheelbase, out=np.empty((ref.shape[0] + 5, 4)))
         assert got.shape == ref.shape
         np.testing.assert_allclose(got, ref, rtol=0, atol=1e-15)
-        f32 = C.sample_road(road, speed, DT, P.wheelbase)
+        f32 = L.sample_road(road, speed, DT, P.wheelbase)
         assert f32.dtype == np.float32
         np.testing.assert_allclose(f32, ref, rtol=1e-6, atol=1e-9)
 
 
 def test_sample_road_rejects_small_buffer() -> None:
     with pytest.raises(ValueError, match="out must have shape"):
-        C.sample_road(short_road(), SPEED, DT, P.wheelbase, out=np.empty((10, 4)))
+        L.sample_road(short_road(), SPEED, DT, P.wheelbase, out=np.empty((10, 4)))
 
 
 # ---------------------------------------------------------------------- dynamics
@@ -307,11 +308,11 @@ def test_lanes_are_independent_and_builds_bit_identical(actuator: str) -> None:
     roads = [short_road(s) for s in (5, 6)]
     kw = dict(actuator=actuator, actuator_lag=0.015, actuator_delay=2, observation="sensors", preview_distance=1.0)
 
-    def batch(m: int, lanes: list[int]) -> C.LaneBatch:
+    def batch(m: int, which: list[int]) -> L.LaneBatch:
         b, _ = make_batch(m, roads[0], **kw)
-        for j, lane in enumerate(lanes):
+        for j, lane in enumerate(which):
             b.load_road([j], roads[lane % 2], SPEED, DT, P.wheelbase, shared=(lane % 3 == 0 and lane % 2 == 0))
-        b.reset(np.arange(m), C.equilibrium(X, P, b.road_start(np.arange(m))))
+        b.reset(np.arange(m), L.equilibrium(X, P, b.road_start(np.arange(m))))
         return b
 
     results = {}
