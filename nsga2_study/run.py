@@ -95,6 +95,7 @@ def execute(
     quiet: bool = False,
     figures: bool = True,
     position: int | None = None,
+    hv_helper: bool = False,
 ) -> dict[str, Any]:
     """Run (or finish) a prepared study and write its outputs; returns ``result.json``'s dict."""
     from .report import write_outputs
@@ -109,12 +110,12 @@ def execute(
 
             for name in (CHECKPOINT_NAME, *OUTPUT_NAMES, *FIGURE_NAMES):
                 (plan.out / name).unlink(missing_ok=True)
-        run = StudyRun.fresh(plan.settings, client, n_chunks)
+        run = StudyRun.fresh(plan.settings, client, n_chunks, hv_helper)
         write_study_file(plan.out / STUDY_NAME, plan.settings)
     else:
         state = load_checkpoint(ckpt)
         check_same_settings(state.settings, plan.settings, str(ckpt))  # the file may have changed since
-        run = StudyRun.resumed(plan.settings, state.algorithm, state.generation, client, n_chunks)
+        run = StudyRun.resumed(plan.settings, state.algorithm, state.generation, client, n_chunks, hv_helper)
 
     def checkpoint(r: StudyRun) -> None:
         save_checkpoint(ckpt, r.settings, r.algorithm, r.generation)
@@ -134,10 +135,10 @@ def execute(
     return write_outputs(run, plan.out, figures=figures)
 
 
-def _execute_task(job: tuple[Plan, int, bool]) -> dict[str, Any]:
+def _execute_task(job: tuple[Plan, int, bool, bool]) -> dict[str, Any]:
     """One seed of --seeds on a Dask worker: in-process evaluation, no progress bar."""
-    plan, checkpoint_every, figures = job
-    return execute(plan, checkpoint_every=checkpoint_every, quiet=True, figures=figures)
+    plan, checkpoint_every, figures, hv_helper = job
+    return execute(plan, checkpoint_every=checkpoint_every, quiet=True, figures=figures, hv_helper=hv_helper)
 
 
 def run_study(
@@ -153,6 +154,7 @@ def run_study(
     n_chunks: int | None = None,
     quiet: bool = False,
     figures: bool = True,
+    hv_helper: bool = False,
 ) -> list[dict[str, Any]]:
     """The CLI's ``run`` as a function: one seed, or each of ``seeds`` in ``out/seed-<s>``.
 
@@ -173,9 +175,10 @@ def run_study(
             print(f"Dask: {total_threads(client)} worker thread(s) at {client.scheduler.address}", file=sys.stderr)
         if not seeds:
             results = [execute(plans[0], client=client, n_chunks=n_chunks, checkpoint_every=checkpoint_every,
-                               quiet=quiet, figures=figures)]  # fmt: skip
+                               quiet=quiet, figures=figures, hv_helper=hv_helper)]  # fmt: skip
         elif client is None:
-            results = [execute(p, checkpoint_every=checkpoint_every, quiet=quiet, figures=figures) for p in plans]
+            results = [execute(p, checkpoint_every=checkpoint_every, quiet=quiet, figures=figures, hv_helper=hv_helper)
+                       for p in plans]  # fmt: skip
         else:
             bar = None
             if not quiet:
@@ -183,7 +186,7 @@ def run_study(
 
                 bar = tqdm(total=len(plans), unit="seed", desc="NSGA-II seeds on Dask", file=sys.stderr)
             try:
-                results = map_tasks(_execute_task, [(p, checkpoint_every, figures) for p in plans], client=client,
+                results = map_tasks(_execute_task, [(p, checkpoint_every, figures, hv_helper) for p in plans], client=client,
                                     on_result=lambda i, r: bar.update(1) if bar is not None else None)  # fmt: skip
             finally:
                 if bar is not None:
@@ -285,6 +288,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--speed", type=_positive_float("--speed"), default=hc.PAPER_SPEED, help="speed [m/s] (default 24.4)")
     p.add_argument("--dt", type=_positive_float("--dt"), default=1e-3, help="time step [s] (default 0.001)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--hv-helper", action="store_true",
+                   help="compute the archive hypervolume in a helper process (faster only with an idle core)")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no messages")
     return parser
 
@@ -313,7 +318,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         results = run_study(
             settings, args.out, seeds=args.seeds, resume=args.resume, overwrite=args.overwrite,
             checkpoint_every=every, workers=args.workers, scheduler=args.scheduler, n_chunks=args.chunks,
-            quiet=args.quiet, figures=not args.no_figures,
+            quiet=args.quiet, figures=not args.no_figures, hv_helper=args.hv_helper,
         )  # fmt: skip
     except KeyboardInterrupt:
         print("nsga2_study: interrupted; continue with the same command plus --resume", file=sys.stderr)

@@ -60,9 +60,6 @@ CROSSOVER_PROB = 0.9  # section 5, per mating
 MUTATION_PROB_VAR = 0.1  # section 5, per variable (NOTES item 6)
 #: Hypervolume reference point in units of the DEFAULT_DESIGN's objectives.
 HV_REFERENCE = 4.0
-#: Runs this long compute the archive hypervolume in a helper process (shorter runs
-#: would spend more on starting it than they save).
-BACKGROUND_FROM = 200
 
 HV_COLUMNS = (
     "generation", "evaluations", "hv", "hv_population", "n_population_front", "n_archive",
@@ -154,15 +151,23 @@ class StudyRun:
     timings: dict[str, float] = field(default_factory=dict)
 
     @classmethod
-    def fresh(cls, settings: StudySettings, client: Client | None = None, n_chunks: int | None = None) -> StudyRun:
-        """Set up a new algorithm for ``settings`` (nothing evaluated yet)."""
+    def fresh(
+        cls, settings: StudySettings, client: Client | None = None, n_chunks: int | None = None,
+        hv_helper: bool = False,
+    ) -> StudyRun:  # fmt: skip
+        """Set up a new algorithm for ``settings`` (nothing evaluated yet).
+
+        ``hv_helper`` computes the archive hypervolume in a helper process: faster when
+        a core is idle, slower when the numba kernel needs every core (the results are
+        the same either way).
+        """
         problem = HalfCarDesignProblem(settings.env, client, n_chunks)
         algorithm = make_algorithm(settings)
         algorithm.setup(
             problem,
             termination=("n_gen", settings.generations),
             seed=settings.seed,  # -> algorithm.random_state = np.random.default_rng(seed)
-            callback=GenerationRecorder(objective_scale(settings), background=settings.generations >= BACKGROUND_FROM),
+            callback=GenerationRecorder(objective_scale(settings), background=hv_helper),
             verbose=False,
         )
         return cls(settings, algorithm)
@@ -170,10 +175,11 @@ class StudyRun:
     @classmethod
     def resumed(
         cls, settings: StudySettings, algorithm: NSGA2, generation: int,
-        client: Client | None = None, n_chunks: int | None = None,
+        client: Client | None = None, n_chunks: int | None = None, hv_helper: bool = False,
     ) -> StudyRun:  # fmt: skip
-        """Continue an unpickled algorithm; the client is attached again."""
+        """Continue an unpickled algorithm; the client and the helper choice are set again."""
         algorithm.problem.attach(client, n_chunks)
+        algorithm.callback.archive.background = hv_helper
         algorithm.callback.seconds = 0.0  # timings are per session
         return cls(settings, algorithm, start_generation=generation)
 

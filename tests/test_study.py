@@ -33,6 +33,19 @@ def _snapshot(d: Path) -> dict[str, str]:
     return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(d.iterdir()) if p.is_file()}
 
 
+def _children(pid: int) -> list[int]:
+    """PIDs whose parent is ``pid`` (Linux /proc; empty elsewhere)."""
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            out.append(int(stat.parent.name))
+    return out
+
+
 def _cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     return subprocess.run([sys.executable, "-m", "nsga2_study", *args], cwd=REPO, env=env,
@@ -110,16 +123,24 @@ def test_killed_and_resumed_equals_uninterrupted(tmp_path: Path) -> None:
     assert main([*args, "--out", str(whole)]) == 0
 
     env = {**os.environ, "PYTHONPATH": str(REPO)}
-    cmd = [sys.executable, "-m", "nsga2_study", *args, "--checkpoint-every", "5", "--out", str(killed)]
+    # the killed run computes its hypervolume in the helper process, the whole run inline:
+    # the helper must neither change a number nor survive its parent's SIGKILL
+    cmd = [sys.executable, "-m", "nsga2_study", *args, "--checkpoint-every", "5", "--hv-helper", "--out", str(killed)]
     proc = subprocess.Popen(cmd, cwd=REPO, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     ckpt = killed / CHECKPOINT_NAME
     deadline = time.monotonic() + 90
     while not ckpt.exists() and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.01)
     time.sleep(0.05)  # land somewhere between two checkpoints
+    helpers = _children(proc.pid)
+    assert helpers or not Path("/proc").exists(), "--hv-helper started no helper process"
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=30)
     assert proc.returncode == -signal.SIGKILL, "the run finished before it could be killed"
+    deadline = time.monotonic() + 10
+    while any(Path(f"/proc/{c}").exists() for c in helpers) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not any(Path(f"/proc/{c}").exists() for c in helpers), "a helper outlived its killed parent"
     assert not (killed / "front.csv").exists()
     done = load_checkpoint(ckpt).generation
     assert 0 < done < 300
