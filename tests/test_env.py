@@ -6,7 +6,6 @@ import os
 import pickle
 import subprocess
 import sys
-import textwrap
 import warnings
 from pathlib import Path
 
@@ -401,24 +400,14 @@ def test_sb3_ppo_smoke_training() -> None:
 
 
 def test_rl_zoo3_train_starts(tmp_path: Path) -> None:
-    """The documented rl-zoo3 command trains a few hundred steps (~6 s, so not 'slow')."""
-    conf = tmp_path / "ppo.yml"
-    conf.write_text(textwrap.dedent("""\
-        HalfCarRoad-v0:
-          n_envs: 1
-          n_timesteps: 256
-          policy: 'MlpPolicy'
-          n_steps: 128
-          batch_size: 64
-          n_epochs: 1
-          env_kwargs: {road_classes: "AB", segment_length: 10.0}
-        """))
+    """The documented command (rl-zoo3's default PPO settings) trains ~2k steps, ~6 s."""
     cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "HalfCarRoad-v0",
-           "--gym-packages", "halfcar_env", "-n", "256", "--conf-file", str(conf), "-f", str(tmp_path / "logs"),
-           "--seed", "0", "--device", "cpu", "--eval-freq", "-1", "--log-interval", "-1"]  # fmt: skip
+           "--gym-packages", "halfcar_env", "-n", "256", "-f", str(tmp_path / "logs"),
+           "--seed", "0", "--device", "cpu", "--eval-freq", "-1"]  # fmt: skip
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     res = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp_path, timeout=240, env=env)
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-3000:]
+    assert "total_timesteps" in res.stdout
     assert list((tmp_path / "logs" / "ppo").glob("HalfCarRoad-v0_*"))
 
 
