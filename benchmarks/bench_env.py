@@ -129,7 +129,7 @@ def main() -> None:
     print(f"    HalfCarRoad, fresh roads, whole episodes           {med['fresh']:14,.0f}   ratio {med['fresh'] / cp:.2f}"
           "   (road synthesis ~1 ms per sub-env and episode)")
     ser, par = (1e6 * c for c in fixed._batch._cost)
-    print(f"    kernel wall time per step: serial {ser:.0f} us, parallel {par:.0f} us (running means; "
+    print(f"    kernel wall time per step: serial {ser:.0f} us, parallel {par:.0f} us (medians of recent calls; "
           f"the cheaper runs)")
 
 

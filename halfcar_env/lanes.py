@@ -153,6 +153,7 @@ class LaneBatch:
         self._cost: list[float] | None = [0.0, 0.0] if self.n_lanes > self.PARALLEL_MIN_LANES else None
         self._calls = 0
         self._timed = [0, 0]
+        self._recent: list[list[float]] = [[], []]
         coef = np.asarray(coef, dtype=np.float64)
         if coef.ndim == 1:
             coef = np.repeat(coef[:, None], self.n_lanes, axis=1)
@@ -256,24 +257,24 @@ class LaneBatch:
             raise ValueError(f"action of env {bad} is not finite: {actions[bad]!r}; actions must be finite numbers in [-1, 1]")
         if self._cost is not None:
             j = 1 if use_par else 0
-            dt = time.perf_counter() - t0
-            m = self._timed[j]
-            self._timed[j] = m + 1
-            if m == 1:  # the first call of a build may include loading or compiling it
-                self._cost[j] = dt
-            elif m > 1:
-                self._cost[j] = 0.9 * self._cost[j] + 0.1 * dt
+            self._timed[j] += 1
+            if self._timed[j] > 1:  # the first call of a build may include compiling it
+                recent = self._recent[j]
+                recent.append(time.perf_counter() - t0)
+                del recent[:-3]
+                self._cost[j] = sorted(recent)[len(recent) // 2]  # median: one spike does not flip
         self.head += 1
         return obs, out, vec
 
     def _choose(self) -> bool:
         """Parallel or serial build for this call (both give bit-identical results).
 
-        Small batches always run serially. Large ones keep a running mean of the wall
-        time of each build and take the cheaper, re-timing the other now and then
-        (every 64 calls, less often the slower it was, at most every 4096): on a busy
-        machine (other processes, torch threads) a fork-join region can wait
-        milliseconds for a descheduled worker, and the serial build then wins.
+        Small batches always run serially. Large ones keep the median wall time of the
+        last 3 calls of each build and take the cheaper, re-timing the other now and
+        then (every 64 calls, less often the slower it was, at most every 1024): on a
+        busy machine (other processes, torch threads) a fork-join region can wait
+        milliseconds for a descheduled worker, and the serial build then wins; on a
+        quiet one the parallel build is ~1.8x faster at 1024 lanes.
         """
         if self._cost is None:
             return False
@@ -283,7 +284,7 @@ class LaneBatch:
             return self._timed[1] < 2  # time each build twice first
         cheaper_par = par <= ser
         ratio = max(ser, par) / min(ser, par)
-        period = 64 * int(min(64.0, max(1.0, ratio)))
+        period = 64 * int(min(16.0, max(1.0, ratio)))
         return cheaper_par if self._calls % period else not cheaper_par
 
     def states(self) -> NDArray[np.float64]:
