@@ -19,7 +19,7 @@ package (no second copy of the dynamics), holding the commanded action:
   ``K_hat = K + a1 C + a0 M``; since only two rank-one terms change,
   ``K_hat(c) = K_hat0 + a1 (dc_f e_f e_f^T + dc_r e_r e_r^T)`` and its inverse is a
   rank-2 Woodbury update of the passive ``K_hat0^-1`` (exact, ~100 flops, branch
-  free, so it vectorises like the step itself). It is recomputed at the first
+  free; tested against ``numpy.linalg.inv``). It is recomputed at the first
   substep of every interval, and at every substep when the lag is positive.
 * ``actuator_delay`` [control steps]: the command applied is the action of that many
   steps earlier (a ring buffer per lane); before it arrives the actuator holds its
@@ -37,14 +37,15 @@ Lanes live in blocks of :data:`newmark.LANES` (= 16) in a flat per-block buffer
 whose first 40 rows are newmark's layout; the rows below extend it. The block loop
 is a ``prange`` (both cores for large N); N <= 64 uses a serial build of the same
 code, because waking the thread pool costs more than a few blocks of work, and
-larger N picks whichever build has been faster lately (LaneBatch._choose).
+larger N picks whichever build has been faster lately (``LaneBatch._choose``).
 
 Determinism. The block function allows FMA contraction but no reassociation
 (fastmath={'contract'}): a lane then gets the same bits whether LLVM vectorises its
 loop or runs the scalar remainder, so the serial and parallel builds, a single env
-and lane i of a vector env all agree bit for bit (tested). Full fast-math (with
-'reassoc') was ~10 % faster per substep but let each build reorder differently
-(measured: 1e-9 drifts between builds within 100 steps).
+and lane i of a vector env all agree bit for bit (tested). 'contract' alone is
+~15 % faster per substep than strict IEEE; full fast-math ('reassoc') gained
+nothing measurable on top and let each build reorder differently (measured: 1e-9
+drifts between builds within 100 steps).
 """
 
 from __future__ import annotations
