@@ -200,7 +200,7 @@ def write_seeds_summary(out: Path, seeds: list[int], results: list[dict[str, Any
     md = [
         f"# NSGA-II across {n} seed(s)",
         "",
-        f"Final hypervolume (archive of all evaluated designs; units in each seed's report.md): "
+        f"Final hypervolume (the never-decreasing archive hypervolume, column hv; units in each seed's report.md): "
         f"mean **{mean:.6f}**, standard deviation {std:.2g}, 95 % CI [{lo_ci:.6f}, {hi_ci:.6f}] "
         f"(Student t, {max(n - 1, 0)} degrees of freedom).",
         "",
