@@ -18,11 +18,9 @@ digits: the height error is < 1e-9 m, far below the mm-scale responses.
 
 from __future__ import annotations
 
-import math
 import time
 from typing import Final
 
-import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -51,45 +49,9 @@ __all__ = ["LaneBatch", "equilibrium", "n_samples", "passive_coefficients", "sam
 # ------------------------------------------------------------------ road sampling
 
 
-@nb.njit(cache=True)
-def _sample_kernel(xn, yn, sn, speed, dt, wheelbase, out):  # pragma: no cover - compiled
-    """Road inputs under both wheels at t_k = k dt into out (n, 4).
-
-    The same arithmetic, in the same order, as ``Road.evaluate`` (so the samples are
-    bit for bit those of ``Road.sample``), with a moving node index instead of a
-    binary search because the sample distances increase.
-    """
-    m = xn.shape[0]
-    for wheel in range(2):
-        shift = 0.0 if wheel == 0 else wheelbase  # eq. (20): the rear lags by wb / v
-        col = 2 * wheel
-        i = 0
-        for k in range(out.shape[0]):
-            x = speed * (k * dt) - shift  # Road.sample: t = arange(n) * dt; x = v t
-            while i + 1 < m and xn[i + 1] <= x:
-                i += 1
-            j = min(i, m - 2)
-            h = xn[j + 1] - xn[j]
-            t = (x - xn[j]) / h
-            t = min(max(t, 0.0), 1.0)  # x < 0 -> y_0, x > L -> y_L (flat lead-in / run-out)
-            t2 = t * t
-            t3 = t2 * t
-            y0, y1 = yn[j], yn[j + 1]
-            m0, m1 = sn[j], sn[j + 1]
-            # grouped as Road.evaluate groups them: (h00 y0 + h10 h m0) + (h01 y1 + h11 h m1)
-            height = (2.0 * t3 - 3.0 * t2 + 1.0) * y0 + (t3 - 2.0 * t2 + t) * h * m0
-            height += (3.0 * t2 - 2.0 * t3) * y1 + (t3 - t2) * h * m1
-            slope = (6.0 * t2 - 6.0 * t) * (y0 - y1) / h + (3.0 * t2 - 4.0 * t + 1.0) * m0
-            slope += (3.0 * t2 - 2.0 * t) * m1
-            if x < 0.0 or x > xn[m - 1]:
-                slope = 0.0
-            out[k, col] = height
-            out[k, col + 1] = speed * slope  # dz_R/dt = v dy/dx (NOTES item 3)
-
-
 def n_samples(road: Road, speed: float, dt: float) -> int:
     """Number of time samples of ``road`` at (speed, dt), as ``Road.sample`` counts them."""
-    return math.floor(road.length / speed / dt + 1e-9) + 1
+    return road.n_samples(speed, dt)
 
 
 def sample_road(
@@ -97,20 +59,10 @@ def sample_road(
 ) -> NDArray[np.floating]:
     """Road inputs ``[z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt]`` per sample, shape (n, 4).
 
-    The values of ``road.sample(speed, dt, wheelbase)`` (tested bit for bit in
-    float64), written straight into ``out`` (float32 for the control table) without
-    filling the road's sample cache, ~20x faster than the numpy path.
+    ``Road.sample_table`` written straight into ``out`` (float32 for the control
+    table) without filling the road's sample cache.
     """
-    n = n_samples(road, speed, dt)
-    if out is None:
-        out = np.empty((n, 4), dtype=np.float32)
-    elif out.shape[0] < n or out.shape[1:] != (4,):
-        raise ValueError(f"out must have shape (>= {n}, 4), got {out.shape}")
-    _sample_kernel(
-        np.asarray(road.x_nodes, dtype=np.float64), np.asarray(road.y_nodes, dtype=np.float64),
-        np.asarray(road.dydx_nodes, dtype=np.float64), float(speed), float(dt), float(wheelbase), out[:n],
-    )  # fmt: skip
-    return out[:n]
+    return road.sample_table(speed, dt, wheelbase, out=out, dtype=np.float32)
 
 
 # ------------------------------------------------------------------ the container

@@ -22,6 +22,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import numba as nb
 import numpy as np
 import scipy.fft
 from numpy.typing import ArrayLike, NDArray
@@ -240,6 +241,48 @@ def _readonly(a: ArrayLike) -> NDArray[np.float64]:
     return arr
 
 
+@nb.njit(cache=True)
+def _hermite_kernel(xn, yn, sn, x, scale, y_out, s_out):  # pragma: no cover - compiled
+    """Cubic Hermite height and ``scale`` * slope at every x (the one evaluator of a Road).
+
+    A moving node index serves slowly increasing x (time sampling) in O(n); a step
+    back or a jump of more than 8 nodes restarts with a binary search. Pinning t to [0, 1] makes x < 0 return y_0
+    and x > L return y_L exactly, with zero slope there (flat lead-in / run-out).
+    """
+    m = xn.shape[0]
+    i = 0
+    for k in range(x.shape[0]):
+        xk = x[k]
+        if k == 0 or xk < x[k - 1] or (i + 8 < m and xn[i + 8] <= xk):  # bisect: last node <= xk
+            lo, hi = 0, m - 1
+            while lo < hi:
+                mid = (lo + hi + 1) // 2
+                if xn[mid] <= xk:
+                    lo = mid
+                else:
+                    hi = mid - 1
+            i = lo
+        while i + 1 < m and xn[i + 1] <= xk:
+            i += 1
+        j = min(i, m - 2)
+        h = xn[j + 1] - xn[j]
+        t = min(max((xk - xn[j]) / h, 0.0), 1.0)
+        t2 = t * t
+        t3 = t2 * t
+        y0, y1 = yn[j], yn[j + 1]
+        m0, m1 = sn[j], sn[j + 1]
+        # cubic Hermite basis h00, h10, h01, h11 ...
+        y = (2.0 * t3 - 3.0 * t2 + 1.0) * y0 + (t3 - 2.0 * t2 + t) * h * m0
+        y += (3.0 * t2 - 2.0 * t3) * y1 + (t3 - t2) * h * m1
+        # ... and the derivative of the same cubic with respect to x
+        s = (6.0 * t2 - 6.0 * t) * (y0 - y1) / h + (3.0 * t2 - 4.0 * t + 1.0) * m0
+        s += (3.0 * t2 - 2.0 * t) * m1
+        if xk < 0.0 or xk > xn[m - 1]:
+            s = 0.0
+        y_out[k] = y
+        s_out[k] = scale * s
+
+
 @dataclass(frozen=True, eq=False)
 class RoadInputs:
     """Time-domain road inputs under both wheels for one (speed, dt, wheelbase).
@@ -296,7 +339,7 @@ class Road:
     ``waviness``.
     """
 
-    __slots__ = ("x_nodes", "y_nodes", "dydx_nodes", "_h", *_META, "_cache", "_lock")
+    __slots__ = ("x_nodes", "y_nodes", "dydx_nodes", *_META, "_cache", "_lock")
 
     x_nodes: NDArray[np.float64]
     y_nodes: NDArray[np.float64]
@@ -307,7 +350,6 @@ class Road:
     seed: int | None
     level: str | None
     waviness: float | None
-    _h: NDArray[np.float64]
     _cache: OrderedDict[tuple[float, float, float], RoadInputs]
     _lock: threading.Lock
 
@@ -330,7 +372,7 @@ class Road:
         if road_class is not None and road_class not in ISO8608_LIMITS:
             raise ValueError(f"road_class must be None or one of {', '.join(ISO8608_LIMITS)}")
         setter = object.__setattr__  # bypass the immutability guard, here only
-        for name, value in (("x_nodes", x), ("y_nodes", y), ("dydx_nodes", s), ("_h", np.diff(x))):
+        for name, value in (("x_nodes", x), ("y_nodes", y), ("dydx_nodes", s)):
             setter(self, name, _readonly(value))
         meta = (road_class, tuple(segments), band, seed, level, waviness)
         for name, value in zip(_META, meta):
@@ -366,23 +408,10 @@ class Road:
         xa = np.asarray(x, dtype=np.float64)
         if not np.isfinite(xa).all():
             raise ValueError("road distance x must be finite (got NaN or inf)")
-        xf, xn = xa.ravel(), self.x_nodes
-        i = np.searchsorted(xn, xf, side="right") - 1
-        np.clip(i, 0, xn.size - 2, out=i)
-        h = self._h[i]
-        # Pinning t to [0, 1] makes x < 0 return y_0 and x > L return y_L exactly.
-        t = np.clip((xf - xn[i]) / h, 0.0, 1.0)
-        t2 = t * t
-        t3 = t2 * t
-        y0, y1 = self.y_nodes[i], self.y_nodes[i + 1]
-        m0, m1 = self.dydx_nodes[i], self.dydx_nodes[i + 1]
-        # cubic Hermite basis h00, h10, h01, h11 ...
-        y = (2.0 * t3 - 3.0 * t2 + 1.0) * y0 + (t3 - 2.0 * t2 + t) * h * m0
-        y += (3.0 * t2 - 2.0 * t3) * y1 + (t3 - t2) * h * m1
-        # ... and the derivative of the same cubic with respect to x
-        s = (6.0 * t2 - 6.0 * t) * (y0 - y1) / h + (3.0 * t2 - 4.0 * t + 1.0) * m0
-        s += (3.0 * t2 - 2.0 * t) * m1
-        s[(xf < 0.0) | (xf > xn[-1])] = 0.0  # flat lead-in / run-out
+        xf = np.ascontiguousarray(xa.ravel())
+        y = np.empty_like(xf)
+        s = np.empty_like(xf)
+        _hermite_kernel(self.x_nodes, self.y_nodes, self.dydx_nodes, xf, 1.0, y, s)
         return y.reshape(xa.shape), s.reshape(xa.shape)
 
     def height(self, x: ArrayLike) -> NDArray[np.float64]:
@@ -422,18 +451,10 @@ class Road:
             if hit is not None:
                 self._cache.move_to_end(key)
                 return hit
-        n_steps = math.floor(self.length / v / step + 1e-9) + 1
-        if n_steps > _MAX_SAMPLES:
-            raise ValueError(
-                f"sampling {self.length:g} m at speed {v:g} m/s with dt {step:g} s needs "
-                f"{n_steps} steps, more than the limit {_MAX_SAMPLES}; increase dt"
-            )
-        t = np.arange(n_steps, dtype=np.float64) * step
-        x_front = v * t
-        z_f, s_f = self.evaluate(x_front)
-        z_r, s_r = self.evaluate(x_front - wb)  # eq. (20): rear lags by wb / v
+        table = self.sample_table(v, step, wb, dtype=np.float64)
         inputs = RoadInputs(
-            t=t, z_front=z_f, zd_front=v * s_f, z_rear=z_r, zd_rear=v * s_r,
+            t=np.arange(table.shape[0], dtype=np.float64) * step,
+            z_front=table[:, 0], zd_front=table[:, 1], z_rear=table[:, 2], zd_rear=table[:, 3],
             speed=v, dt=step, wheelbase=wb,
         )  # fmt: skip
         with self._lock:
@@ -442,6 +463,43 @@ class Road:
             while len(self._cache) > _CACHE_SIZE:
                 self._cache.popitem(last=False)
         return inputs
+
+    def n_samples(self, speed: float, dt: float) -> int:
+        """floor(length / speed / dt + 1e-9) + 1: the run ends when the front wheel reaches the end."""
+        return math.floor(self.length / speed / dt + 1e-9) + 1
+
+    def sample_table(
+        self,
+        speed: float,
+        dt: float,
+        wheelbase: float,
+        out: NDArray[np.floating] | None = None,
+        dtype: type = np.float64,
+    ) -> NDArray[np.floating]:
+        """Uncached wheel inputs ``[z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt]`` per sample, (n, 4).
+
+        Written straight into ``out`` if given (e.g. a float32 control-mode table);
+        :meth:`sample` is the cached float64 view of the same numbers.
+        """
+        v = _positive_finite("speed [m/s]", speed)
+        step = _positive_finite("dt [s]", dt)
+        wb = _positive_finite("wheelbase [m]", wheelbase, allow_zero=True)
+        n_steps = self.n_samples(v, step)
+        if n_steps > _MAX_SAMPLES:
+            raise ValueError(
+                f"sampling {self.length:g} m at speed {v:g} m/s with dt {step:g} s needs "
+                f"{n_steps} steps, more than the limit {_MAX_SAMPLES}; increase dt"
+            )
+        if out is None:
+            out = np.empty((n_steps, 4), dtype=dtype)
+        elif out.shape[0] < n_steps or out.shape[1:] != (4,):
+            raise ValueError(f"out must have shape (>= {n_steps}, 4), got {out.shape}")
+        x_front = v * (np.arange(n_steps, dtype=np.float64) * step)
+        xn, yn, sn = self.x_nodes, self.y_nodes, self.dydx_nodes
+        _hermite_kernel(xn, yn, sn, x_front, v, out[:n_steps, 0], out[:n_steps, 1])
+        # eq. (20): the rear wheel lags by wheelbase / v; dz_R/dt = v dy/dx (NOTES item 3)
+        _hermite_kernel(xn, yn, sn, x_front - wb, v, out[:n_steps, 2], out[:n_steps, 3])
+        return out[:n_steps]
 
     # -------------------------------------------------------------- constructors
 

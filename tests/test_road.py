@@ -448,3 +448,20 @@ def test_evaluate_and_array_lengths():
     assert np.array_equal(y, road.height(x)) and np.array_equal(s, road.slope(x))
     with pytest.raises(ValueError, match="increase dt"):
         road.sample(1.0, 1e-9, 3.0)  # would allocate ~5e10 samples
+
+
+def test_evaluate_order_independent_and_sample_table_matches_sample() -> None:
+    road = Road.iso8608("ABC", segment_length=100.0, seed=3)
+    rng = np.random.default_rng(0)
+    x = rng.uniform(-5.0, 305.0, 5000)
+    order = np.argsort(x)
+    y, s = road.evaluate(x)
+    ys, ss = road.evaluate(x[order])
+    np.testing.assert_array_equal(y[order], ys)
+    np.testing.assert_array_equal(s[order], ss)
+    table = road.sample_table(24.4, 1e-3, 3.04)
+    inputs = road.sample(24.4, 1e-3, 3.04)
+    np.testing.assert_array_equal(table[:, 0], inputs.z_front)
+    np.testing.assert_array_equal(table[:, 3], inputs.zd_rear)
+    f32 = road.sample_table(24.4, 1e-3, 3.04, dtype=np.float32)
+    assert f32.dtype == np.float32 and np.allclose(f32, table, rtol=1e-6, atol=1e-9)
