@@ -81,7 +81,8 @@ def main() -> None:
     ap.add_argument("--generations", type=int, default=3000, help="generations actually run (default: the full 3000)")
     ap.add_argument("--baseline-generations", type=int, default=2)
     ap.add_argument("--skip-baseline", action="store_true")
-    ap.add_argument("--hv-helper", action="store_true", help="archive hypervolume in a helper process")
+    ap.add_argument("--hv-helper", choices=("auto", "on", "off"), default="auto",
+                    help="archive hypervolume in a helper process (auto: from 500 generations, as the CLI)")
     args = ap.parse_args()
     paper_generations = 3000
 
@@ -94,7 +95,7 @@ def main() -> None:
     load0 = os.getloadavg()
     with tempfile.TemporaryDirectory() as d:
         t0 = time.perf_counter()
-        (result,) = run_study(settings, d, quiet=True, figures=True, hv_helper=args.hv_helper)
+        (result,) = run_study(settings, d, quiet=True, figures=True, hv_helper={"auto": None, "on": True, "off": False}[args.hv_helper])
         wall = time.perf_counter() - t0
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     load1 = os.getloadavg()
@@ -116,7 +117,7 @@ def main() -> None:
           f" + hypervolume/archive {t['recorder_ms_per_generation']:.2f} + pymoo {t['pymoo_ms_per_generation']:.2f}"
           f" + checkpoints {1e3 * t['checkpoint_seconds'] / max(t['generations_run'], 1):.2f}")  # fmt: skip
     print(f"  setup, outputs and figures (outside the loop): {fixed:.1f} s")
-    helper = f", {helper_mb:.0f} MB the hypervolume helper process" if args.hv_helper else ""
+    helper = f", {helper_mb:.0f} MB the hypervolume helper process" if helper_mb else ""
     print(f"  peak RSS: {peak_mb:.0f} MB this process{helper} (target <= 500 MB)")
     print(f"  final hypervolume {result['hypervolume']:.6f}, front {result['front_size']} designs, "
           f"min f1 {result['extremes']['A']['f'][0]:.4f} m/s^2")  # fmt: skip

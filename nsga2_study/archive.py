@@ -8,12 +8,10 @@ the dominance filter and the hypervolume; nothing of either is re-implemented.
 
 At the paper's scale the archive grows to ~2 x 10^4 points and updating it costs
 ~5-10 ms per generation, about as much as evaluating the population. That work is
-independent of the optimisation, so it can run in a helper process
-(``--hv-helper``) on a core NSGA-II's single-threaded Python leaves idle; results
-are identical to the inline computation (same operations, same order). On this
-2-core machine it only pays when nothing else runs: the numba kernel already uses
-both cores, and a helper competing with one of its threads stalls the whole
-parallel loop, so inline is the default. The helper is a ``spawn`` process
+independent of the optimisation, so for long runs it runs in a helper process
+(``--hv-helper``, automatic from 500 generations) on the core that NSGA-II's
+single-threaded Python leaves idle between evaluations; results are identical to
+the inline computation (same operations, same order). The helper is a ``spawn`` process
 importing only NumPy and moocore. It exits when the main process does, even after
 SIGKILL, because its command pipe then reaches end-of-file.
 """

@@ -95,7 +95,7 @@ def execute(
     quiet: bool = False,
     figures: bool = True,
     position: int | None = None,
-    hv_helper: bool = False,
+    hv_helper: bool | None = None,
 ) -> dict[str, Any]:
     """Run (or finish) a prepared study and write its outputs; returns ``result.json``'s dict."""
     from .report import write_outputs
@@ -135,7 +135,7 @@ def execute(
     return write_outputs(run, plan.out, figures=figures)
 
 
-def _execute_task(job: tuple[Plan, int, bool, bool]) -> dict[str, Any]:
+def _execute_task(job: tuple[Plan, int, bool, bool | None]) -> dict[str, Any]:
     """One seed of --seeds on a Dask worker: in-process evaluation, no progress bar."""
     plan, checkpoint_every, figures, hv_helper = job
     return execute(plan, checkpoint_every=checkpoint_every, quiet=True, figures=figures, hv_helper=hv_helper)
@@ -154,7 +154,7 @@ def run_study(
     n_chunks: int | None = None,
     quiet: bool = False,
     figures: bool = True,
-    hv_helper: bool = False,
+    hv_helper: bool | None = None,
 ) -> list[dict[str, Any]]:
     """The CLI's ``run`` as a function: one seed, or each of ``seeds`` in ``out/seed-<s>``.
 
@@ -288,8 +288,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--speed", type=_positive_float("--speed"), default=hc.PAPER_SPEED, help="speed [m/s] (default 24.4)")
     p.add_argument("--dt", type=_positive_float("--dt"), default=1e-3, help="time step [s] (default 0.001)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    p.add_argument("--hv-helper", action="store_true",
-                   help="compute the archive hypervolume in a helper process (faster only with an idle core)")
+    p.add_argument("--hv-helper", choices=("auto", "on", "off"), default="auto",
+                   help="archive hypervolume in a helper process: auto = from 500 generations (default)")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no messages")
     return parser
 
@@ -318,7 +318,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         results = run_study(
             settings, args.out, seeds=args.seeds, resume=args.resume, overwrite=args.overwrite,
             checkpoint_every=every, workers=args.workers, scheduler=args.scheduler, n_chunks=args.chunks,
-            quiet=args.quiet, figures=not args.no_figures, hv_helper=args.hv_helper,
+            quiet=args.quiet, figures=not args.no_figures, hv_helper={"auto": None, "on": True, "off": False}[args.hv_helper],
         )  # fmt: skip
     except KeyboardInterrupt:
         print("nsga2_study: interrupted; continue with the same command plus --resume", file=sys.stderr)

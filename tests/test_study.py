@@ -125,7 +125,7 @@ def test_killed_and_resumed_equals_uninterrupted(tmp_path: Path) -> None:
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     # the killed run computes its hypervolume in the helper process, the whole run inline:
     # the helper must neither change a number nor survive its parent's SIGKILL
-    cmd = [sys.executable, "-m", "nsga2_study", *args, "--checkpoint-every", "5", "--hv-helper", "--out", str(killed)]
+    cmd = [sys.executable, "-m", "nsga2_study", *args, "--checkpoint-every", "5", "--hv-helper", "on", "--out", str(killed)]
     proc = subprocess.Popen(cmd, cwd=REPO, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     ckpt = killed / CHECKPOINT_NAME
     deadline = time.monotonic() + 90
