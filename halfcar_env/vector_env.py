@@ -36,7 +36,7 @@ from gymnasium.vector.utils import batch_space
 from numpy.typing import ArrayLike, NDArray
 
 from . import control, lanes
-from .env import EnvConfig, draw_road, parse_reset_options
+from .env import EnvConfig, as_action, draw_road, parse_reset_options
 from .params import DEFAULT_DESIGN, design_from_unit
 from .road import DEFAULT_BAND, Road
 from .simulate import check_time_step, evaluate_designs
@@ -172,12 +172,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
     def step(self, actions: ArrayLike) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_],
                                                 NDArray[np.bool_], dict[str, Any]]:  # fmt: skip
         shape = (self.num_envs, self.single_action_space.shape[0])
-        try:
-            a = np.asarray(actions, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError(f"actions must be an array of numbers with shape {shape}") from None
-        if a.shape != shape:
-            raise ValueError(f"actions must have shape {shape}, got {a.shape}")
+        a = as_action(actions, shape)
         if self._design_mode:
             return self._design_step(a)
         batch = self._batch
