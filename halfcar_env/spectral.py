@@ -39,7 +39,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .params import VehicleParams, as_design_array
-from .road import DEFAULT_BAND, ISO8608_LIMITS, ROAD_CLASSES, psd_displacement
+from .iso8608 import DEFAULT_BAND, ISO8608_LIMITS, ROAD_CLASSES, psd_displacement
 
 LANES = 16
 _FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}

@@ -1,0 +1,214 @@
+"""ISO 8608 road spectra and Shinozuka-Jan harmonic superposition, eqs. (1)-(3).
+
+The displacement PSD of eq. (1), its conversion to time, eq. (2), and the synthesis of
+one road segment by eq. (3) in the *spatial* domain (so one road serves any speed),
+evaluated by one inverse FFT. :class:`halfcar_env.road.Road` builds profiles from it.
+
+Paper: Fossati & Miguel, section 2; interpretations in NOTES.md items 4, 5, 8.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import scipy.fft
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "DEFAULT_BAND", "ISO8608_LIMITS", "N0", "ROAD_CLASSES", "WAVINESS",
+    "harmonic_amplitudes", "psd_displacement", "psd_integral", "temporal_psd",
+]  # fmt: skip
+
+N0: float = 0.1
+"""Reference spatial frequency n0 of eq. (1) [cycle/m]."""
+
+WAVINESS: float = 2.0
+"""Waviness w of eq. (1) (the paper's "wavelength distribution")."""
+
+DEFAULT_BAND: tuple[float, float] = (0.011, 2.83)
+"""ISO 8608 spatial-frequency band [cycle/m] (NOTES item 8)."""
+
+# Table 1 is garbled in the paper; these are the standard's values (NOTES item 4),
+# G_d(n0) in m^3 as (lower limit, geometric mean, upper limit).
+ISO8608_LIMITS: dict[str, tuple[float | None, float, float | None]] = {
+    "A": (None, 16e-6, 32e-6),
+    "B": (32e-6, 64e-6, 128e-6),
+    "C": (128e-6, 256e-6, 512e-6),
+    "D": (512e-6, 1024e-6, 2048e-6),
+    "E": (2048e-6, 4096e-6, 8192e-6),
+    "F": (8192e-6, 16384e-6, 32768e-6),
+    "G": (32768e-6, 65536e-6, 131072e-6),
+    "H": (131072e-6, 262144e-6, None),
+}
+
+ROAD_CLASSES: dict[str, float] = {c: lim[1] for c, lim in ISO8608_LIMITS.items()}
+"""Geometric-mean G_d(n0) [m^3] of each ISO 8608 class."""
+
+# Node spacing of synthetic roads: 16 nodes per shortest wavelength keeps the cubic
+# Hermite interpolation error near 1e-4 of that harmonic's amplitude.
+_NODES_PER_WAVELENGTH = 16
+
+
+# ----------------------------------------------------------------------------- PSD
+
+
+def _positive_finite(name: str, value: Any, allow_zero: bool = False) -> float:
+    what = "a finite number >= 0" if allow_zero else "a positive finite number"
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be {what}, got {value!r}") from None
+    if not (math.isfinite(v) and (v > 0.0 or (allow_zero and v == 0.0))):
+        raise ValueError(f"{name} must be {what}, got {value!r}")
+    return v
+
+
+def _check_band(band: Any) -> tuple[float, float]:
+    try:
+        lo, hi = (float(b) for b in band)
+    except (TypeError, ValueError):
+        raise ValueError(f"band must be a pair (n_lo, n_hi) [cycle/m], got {band!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < lo < hi):
+        raise ValueError(f"band must satisfy 0 < n_lo < n_hi (finite) [cycle/m], got {band!r}")
+    return lo, hi
+
+
+def psd_displacement(n: ArrayLike, gd_n0: float, w: float = WAVINESS) -> NDArray[np.float64]:
+    """ISO 8608 displacement PSD G_d(n) [m^3] at spatial frequencies n > 0 [cycle/m].
+
+    eq. (1): G_d(n) = G_d(n0) (n / n0)^-w, one-sided (its integral over n >= 0 is the
+    height variance).
+    """
+    g0 = _positive_finite("gd_n0", gd_n0)
+    w = _positive_finite("w (waviness)", w)
+    na = np.asarray(n, dtype=np.float64)
+    if not (np.isfinite(na).all() and (na > 0.0).all()):
+        raise ValueError("spatial frequencies n must be finite and > 0 [cycle/m]")
+    return g0 * (na / N0) ** (-w)  # eq. (1)
+
+
+def temporal_psd(
+    f: ArrayLike, gd_n0: float, speed: float, w: float = WAVINESS
+) -> NDArray[np.float64]:
+    """Displacement PSD in time, G_d(f) [m^2 s], seen at constant speed [m/s].
+
+    eq. (2): G_d(f) = G_d(n = f / v) / v, the spatial PSD converted to temporal
+    frequency f [Hz].
+    """
+    v = _positive_finite("speed", speed)
+    fa = np.asarray(f, dtype=np.float64)
+    if not (np.isfinite(fa).all() and (fa > 0.0).all()):
+        raise ValueError("temporal frequencies f must be finite and > 0 [Hz]")
+    return psd_displacement(fa / v, gd_n0, w) / v  # eq. (2)
+
+
+def psd_integral(
+    n_a: ArrayLike, n_b: ArrayLike, gd_n0: float, w: float = WAVINESS
+) -> NDArray[np.float64]:
+    """Closed-form integral of G_d(n), eq. (1), from n_a to n_b (0 < n_a <= n_b) [m^2].
+
+    Over a whole band this is the profile's height variance.  Written with
+    log1p/expm1 so that narrow bins (n_b - n_a << n_a) keep full relative precision.
+    """
+    g0 = _positive_finite("gd_n0", gd_n0)
+    w = _positive_finite("w (waviness)", w)
+    a = np.asarray(n_a, dtype=np.float64)
+    b = np.asarray(n_b, dtype=np.float64)
+    if not (np.isfinite(a).all() and np.isfinite(b).all() and (a > 0).all() and (b >= a).all()):
+        raise ValueError("psd_integral needs finite 0 < n_a <= n_b [cycle/m]")
+    log_ratio = np.log1p((b - a) / a)  # ln(n_b / n_a)
+    if w == 1.0:
+        return g0 * N0 * log_ratio  # integral of n^-1 is ln n
+    # integral of n^-w is n^(1-w) / (1-w): a^(1-w) [(b/a)^(1-w) - 1] / (1-w)
+    return g0 * N0**w * a ** (1.0 - w) * np.expm1((1.0 - w) * log_ratio) / (1.0 - w)
+
+
+def harmonic_amplitudes(
+    gd_n0: float, length: float, band: tuple[float, float] = DEFAULT_BAND, w: float = WAVINESS
+) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
+    """Harmonics of eq. (3) for one road segment: (centres n_k, amplitudes A_k, dn).
+
+    The band is cut into M = ceil((n_hi - n_lo) L) equal bins of width
+    dn = (n_hi - n_lo) / M <= 1/L, so the synthetic road's period 1/dn is at least
+    its length (it never repeats).  Eq. (3)'s sqrt(2 G(f_k) df_k) is taken with
+    G df replaced by the exact integral of eq. (1) over bin k, so
+    sum(A_k^2 / 2) equals the band variance exactly, not only as dn -> 0.
+    """
+    length = _positive_finite("segment length", length)
+    n_lo, n_hi = _check_band(band)
+    span = (n_hi - n_lo) * length
+    # The tiny relative shave stops float noise (e.g. 282.00000000000006) adding a bin.
+    m = max(1, math.ceil(span * (1.0 - 1e-12)))
+    dn = (n_hi - n_lo) / m
+    edges = n_lo + dn * np.arange(m + 1, dtype=np.float64)
+    edges[-1] = n_hi
+    amplitudes = np.sqrt(2.0 * psd_integral(edges[:-1], edges[1:], gd_n0, w))  # eq. (3)
+    centres = n_lo + dn * (np.arange(m, dtype=np.float64) + 0.5)
+    return centres, amplitudes, dn
+
+
+def _eq3_direct(
+    x: float, centres: NDArray[np.float64], amps: NDArray[np.float64], phases: NDArray[np.float64]
+) -> tuple[float, float]:
+    """Height and slope of eq. (3) at one distance x, summed term by term."""
+    arg = 2.0 * np.pi * centres * x + phases
+    y = float(np.sum(amps * np.cos(arg)))  # eq. (3)
+    dydx = float(-np.sum(amps * 2.0 * np.pi * centres * np.sin(arg)))  # d/dx of eq. (3)
+    return y, dydx
+
+
+def _synthesise_segment(
+    gd_n0: float, length: float, band: tuple[float, float], w: float, rng: np.random.Generator
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Nodes (x, y, dy/dx) of one eq. (3) realisation on [0, length], x from 0.
+
+    Phases are drawn as ``rng.uniform(0, 2*pi, M)`` (Shinozuka & Jan: independent,
+    uniform in [0, 2pi)).  The cosine sum is evaluated on a uniform grid by one
+    inverse FFT: with n_k = n_s + k dn and grid x_j = j P / N (P = 1/dn),
+    y_j = Re[exp(2 pi i n_s x_j) sum_k c_k exp(2 pi i k j / N)], c_k = A_k e^{i psi_k}.
+    Slopes use the same transform with c_k 2 pi i n_k, i.e. the exact derivative of
+    eq. (3) rather than finite differences.
+    """
+    n_lo, n_hi = band
+    centres, amps, dn = harmonic_amplitudes(gd_n0, length, band, w)
+    m = centres.size
+    phases = rng.uniform(0.0, 2.0 * np.pi, m)
+    period = 1.0 / dn
+    dx_max = 1.0 / (_NODES_PER_WAVELENGTH * n_hi)
+    n_fft = scipy.fft.next_fast_len(max(math.ceil(period / dx_max), m))
+    h = period / n_fft
+
+    coeffs = np.zeros((2, n_fft), dtype=np.complex128)
+    coeffs[0, :m] = amps * np.exp(1j * phases)
+    coeffs[1, :m] = coeffs[0, :m] * (2j * np.pi * centres)  # derivative of each term
+    sums = scipy.fft.ifft(coeffs, axis=1)
+    sums *= n_fft
+
+    # Grid nodes strictly inside [0, L); one closer than h/100 to L is dropped so the
+    # last interval never degenerates.  M >= (n_hi - n_lo) L gives L <= P, hence
+    # n_grid <= n_fft.
+    n_grid = math.ceil(length / h - 0.01)
+    j = np.arange(n_grid)
+    sums = sums[:, :n_grid]
+
+    nodes = np.empty((3, n_grid + 1), dtype=np.float64)  # rows: x, y, dy/dx
+    nodes[0, :n_grid] = j * h
+    nodes[1:, :n_grid] = (sums * _carrier(2.0 * np.pi * (n_lo + 0.5 * dn) * h, n_grid)).real
+    # Node at exactly L, from eq. (3) directly (O(M) work).
+    nodes[0, n_grid] = length
+    nodes[1, n_grid], nodes[2, n_grid] = _eq3_direct(length, centres, amps, phases)
+    return nodes[0], nodes[1], nodes[2]
+
+
+def _carrier(step: float, n: int) -> NDArray[np.complex128]:
+    """exp(1j * step * j) for j = 0 .. n-1, accurate to a few ulp.
+
+    Computed as an outer product of two short exp tables (j = q B + r) because one
+    complex exp per node was the largest cost of synthesis after the FFT.
+    """
+    b = max(1, math.isqrt(n))
+    fine = np.exp(1j * step * np.arange(b))
+    coarse = np.exp(1j * (step * b) * np.arange(-(-n // b)))
+    return (coarse[:, None] * fine[None, :]).ravel()[:n]
