@@ -287,8 +287,20 @@ class Road:
         return inputs
 
     def n_samples(self, speed: float, dt: float) -> int:
-        """floor(length / speed / dt + 1e-9) + 1: the run ends when the front wheel reaches the end."""
-        return math.floor(self.length / speed / dt + 1e-9) + 1
+        """floor(length / speed / dt + 1e-9) + 1: the run ends when the front wheel reaches the end.
+
+        Raises ValueError above 20 million samples, so a typo in speed or dt cannot
+        allocate gigabytes.
+        """
+        v = _positive_finite("speed [m/s]", speed)
+        step = _positive_finite("dt [s]", dt)
+        n_steps = math.floor(self.length / v / step + 1e-9) + 1
+        if n_steps > _MAX_SAMPLES:
+            raise ValueError(
+                f"sampling {self.length:g} m at speed {v:g} m/s with dt {step:g} s needs "
+                f"{n_steps} steps, more than the limit {_MAX_SAMPLES}; increase speed or dt"
+            )
+        return n_steps
 
     def sample_table(
         self,
@@ -307,11 +319,6 @@ class Road:
         step = _positive_finite("dt [s]", dt)
         wb = _positive_finite("wheelbase [m]", wheelbase, allow_zero=True)
         n_steps = self.n_samples(v, step)
-        if n_steps > _MAX_SAMPLES:
-            raise ValueError(
-                f"sampling {self.length:g} m at speed {v:g} m/s with dt {step:g} s needs "
-                f"{n_steps} steps, more than the limit {_MAX_SAMPLES}; increase dt"
-            )
         if out is None:
             out = np.empty((n_steps, 4), dtype=dtype)
         elif out.shape[0] < n_steps or out.shape[1:] != (4,):
@@ -353,6 +360,7 @@ class Road:
         letters = _check_classes(classes)
         lengths = _check_lengths(segment_length, len(letters))
         band = _check_band(band)
+        _check_min_length(lengths, band)
         w = _positive_finite("w (waviness)", w)
         if level not in _LEVELS:
             raise ValueError(f"level must be one of {', '.join(map(repr, _LEVELS))}, got {level!r}")
@@ -515,6 +523,17 @@ def _check_lengths(segment_length: Any, count: int) -> list[float]:
         if len(lengths) != count:
             raise ValueError(f"segment_length has {len(lengths)} entries but {count} classes given")
     return [_positive_finite("segment_length [m]", v) for v in lengths]
+
+
+def _check_min_length(lengths: list[float], band: tuple[float, float]) -> None:
+    """A segment must hold at least one shortest wavelength of the band, 1 / n_hi."""
+    shortest = 1.0 / band[1]
+    for i, length in enumerate(lengths):
+        if length < shortest:
+            raise ValueError(
+                f"segment_length[{i}] = {length:g} m is shorter than the band's shortest "
+                f"wavelength 1/n_hi = {shortest:.3g} m; use segments of at least that length"
+            )
 
 
 def _make_rng(seed: Any) -> tuple[np.random.Generator, int | None]:

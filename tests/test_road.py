@@ -465,3 +465,13 @@ def test_evaluate_order_independent_and_sample_table_matches_sample() -> None:
     np.testing.assert_array_equal(table[:, 3], inputs.zd_rear)
     f32 = road.sample_table(24.4, 1e-3, 3.04, dtype=np.float32)
     assert f32.dtype == np.float32 and np.allclose(f32, table, rtol=1e-6, atol=1e-9)
+
+
+def test_too_short_segment_and_too_many_samples_are_value_errors() -> None:
+    with pytest.raises(ValueError, match="shortest wavelength"):
+        Road.iso8608("AB", segment_length=[100.0, 1e-6], seed=0)
+    road = Road.iso8608("A", segment_length=100.0, seed=0)
+    with pytest.raises(ValueError, match="more than the limit"):
+        road.n_samples(1e-6, 1e-3)
+    with pytest.raises(ValueError, match="more than the limit"):
+        road.sample(1e-6, 1e-3, 3.04)
