@@ -298,7 +298,7 @@ class Road:
         if n_steps > _MAX_SAMPLES:
             raise ValueError(
                 f"sampling {self.length:g} m at speed {v:g} m/s with dt {step:g} s needs "
-                f"{n_steps} steps, more than the limit {_MAX_SAMPLES}; increase speed or dt"
+                f"{n_steps} steps, more than the limit {_MAX_SAMPLES}; increase dt or speed"
             )
         return n_steps
 
