@@ -346,3 +346,54 @@ def test_batch_chooses_builds_adaptively() -> None:
     assert b._timed[0] >= 2 and b._timed[1] >= 2
     small, _ = make_batch(3)
     assert small._cost is None
+
+
+@pytest.mark.parametrize("lag,delay", [(0.0, 0), (0.004, 1)])
+def test_semi_active_time_varying_damping_with_lag_matches_dense_newmark(lag: float, delay: int) -> None:
+    """Random damper commands, first-order lag and a delay, against a fresh dense solve per substep."""
+    import gymnasium as gym
+
+    from halfcar_env import model
+
+    env = gym.make(
+        "HalfCarRoad-v0", actuator="semi_active", road_seed=5, vary_road=False,
+        observation="full_state", actuator_lag=lag, actuator_delay=delay,
+    )  # fmt: skip
+    _, info = env.reset()
+    e = env.unwrapped
+    p = e.params
+    d = np.array(e.config.passive_design)
+    table = e._batch.road_inputs(0).astype(np.float64)
+    M, K = model.mass_matrix(p), model.stiffness_matrix(d, p)[0]
+    dt, c_min, c_max = e.dt, e.c_min, e.c_max
+    n_sub = int(round(e.control_dt / dt))
+
+    def damping(c: np.ndarray) -> np.ndarray:
+        dd = d.copy()
+        dd[3], dd[5] = c
+        return model.damping_matrix(dd, p)[0]
+
+    def force(k: int) -> np.ndarray:
+        return model.road_forcing(table[k, 0], table[k, 1], table[k, 2], table[k, 3], p)
+
+    acts = np.random.default_rng(0).uniform(-1, 1, (60, 2))
+    x, v = info["state"][:5].copy(), np.zeros(5)
+    c_now = np.clip(np.array([d[3], d[5]]), c_min, c_max)
+    queue = [c_now.copy() for _ in range(delay)]
+    a = np.linalg.solve(M, force(0) - damping(c_now) @ v - K @ x)
+    eta = np.exp(-dt / lag) if lag > 0 else 0.0
+    worst = 0.0
+    for n, act in enumerate(acts):
+        queue.append(c_min + 0.5 * (act + 1.0) * (c_max - c_min))
+        cmd = queue.pop(0)
+        for s in range(n_sub):
+            k = n * n_sub + s + 1
+            c_now = cmd + (c_now - cmd) * eta
+            C = damping(c_now)
+            x_pred, v_pred = x + dt * v + 0.25 * dt * dt * a, v + 0.5 * dt * a
+            a = np.linalg.solve(M + 0.5 * dt * C + 0.25 * dt * dt * K, force(k) - C @ v_pred - K @ x_pred)
+            x, v = x_pred + 0.25 * dt * dt * a, v_pred + 0.5 * dt * a
+        _, _, _, _, info = env.step(act)
+        worst = max(worst, float(np.abs(info["state"] - np.r_[x, v]).max()))
+        np.testing.assert_allclose(info["damping"], c_now, rtol=1e-9)
+    assert worst < 1e-9 * max(1.0, float(np.abs(np.r_[x, v]).max())), worst
