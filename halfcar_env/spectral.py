@@ -67,6 +67,21 @@ def _cdiv(ar, ai, br, bi):  # pragma: no cover - compiled
     return (ar * br + ai * bi) * inv, (ai * br - ar * bi) * inv
 
 
+@nb.njit(inline="always", fastmath=_FASTMATH)
+def _wheel(Z_r, Z_i, T_r, T_i, w2m):  # pragma: no cover - compiled
+    """One wheel condensed onto the body: 1/D, S = Z (T - w^2 m)/D, P = Z T / D."""
+    D_r, D_i = Z_r + T_r - w2m, Z_i + T_i
+    inv = 1.0 / (D_r * D_r + D_i * D_i)
+    iD_r, iD_i = D_r * inv, -D_i * inv
+    ZiD_r = Z_r * iD_r - Z_i * iD_i
+    ZiD_i = Z_r * iD_i + Z_i * iD_r
+    S_r = ZiD_r * (T_r - w2m) - ZiD_i * T_i
+    S_i = ZiD_r * T_i + ZiD_i * (T_r - w2m)
+    P_r = ZiD_r * T_r - ZiD_i * T_i
+    P_i = ZiD_r * T_i + ZiD_i * T_r
+    return iD_r, iD_i, S_r, S_i, P_r, P_i
+
+
 @nb.njit(parallel=True, fastmath=_FASTMATH, cache=True)
 def _spectral_kernel(X, veh, omega, weight, delay_re, delay_im):  # pragma: no cover - compiled
     """Sum of weight * |H_o|^2 over the frequency grid for every design: (3, n)."""
@@ -98,24 +113,8 @@ def _spectral_kernel(X, veh, omega, weight, delay_re, delay_im):  # pragma: no c
                 Dc_r, Dc_i = Zc_r - w2 * m_c, Zc_i
                 Sc_r, Sc_i = _cdiv(w2 * m_c * Zc_r, w2 * m_c * Zc_i, Dc_r, Dc_i)
                 # wheels: 1/D, S = Z (T - w^2 m)/D, P = Z T / D
-                Df_r, Df_i = Zf_r + Tf_r - w2 * m_tf, Zf_i + Tf_i
-                idf = 1.0 / (Df_r * Df_r + Df_i * Df_i)
-                iDf_r, iDf_i = Df_r * idf, -Df_i * idf
-                ZfiD_r = Zf_r * iDf_r - Zf_i * iDf_i
-                ZfiD_i = Zf_r * iDf_i + Zf_i * iDf_r
-                Sf_r = ZfiD_r * (Tf_r - w2 * m_tf) - ZfiD_i * Tf_i
-                Sf_i = ZfiD_r * Tf_i + ZfiD_i * (Tf_r - w2 * m_tf)
-                Pf_r = ZfiD_r * Tf_r - ZfiD_i * Tf_i
-                Pf_i = ZfiD_r * Tf_i + ZfiD_i * Tf_r
-                Dr_r, Dr_i = Zr_r + Tr_r - w2 * m_tr, Zr_i + Tr_i
-                idr = 1.0 / (Dr_r * Dr_r + Dr_i * Dr_i)
-                iDr_r, iDr_i = Dr_r * idr, -Dr_i * idr
-                ZriD_r = Zr_r * iDr_r - Zr_i * iDr_i
-                ZriD_i = Zr_r * iDr_i + Zr_i * iDr_r
-                Sr_r = ZriD_r * (Tr_r - w2 * m_tr) - ZriD_i * Tr_i
-                Sr_i = ZriD_r * Tr_i + ZriD_i * (Tr_r - w2 * m_tr)
-                Pr_r = ZriD_r * Tr_r - ZriD_i * Tr_i
-                Pr_i = ZriD_r * Tr_i + ZriD_i * Tr_r
+                iDf_r, iDf_i, Sf_r, Sf_i, Pf_r, Pf_i = _wheel(Zf_r, Zf_i, Tf_r, Tf_i, w2 * m_tf)
+                iDr_r, iDr_i, Sr_r, Sr_i, Pr_r, Pr_i = _wheel(Zr_r, Zr_i, Tr_r, Tr_i, w2 * m_tr)
                 # body 2x2 system
                 A11_r = -w2 * m_s - Sc_r + Sf_r + Sr_r
                 A11_i = -Sc_i + Sf_i + Sr_i
