@@ -35,11 +35,6 @@ from numpy.typing import NDArray
 
 from .params import VehicleParams
 
-#: Average-acceleration Newmark rule (gamma, beta).
-AVERAGE_ACCELERATION: Final[tuple[float, float]] = (0.5, 0.25)
-
-# Rows of the per-lane state array (15, n): displacements, velocities, accelerations.
-X0, V0, A0 = 0, 5, 10
 # Rows of the per-lane coefficient array: 15 packed entries of the symmetric K_hat^-1
 # (upper triangle, row-major) followed by c_s, c_f, c_r.
 N_KINV: Final[int] = 15
@@ -86,7 +81,7 @@ def effective_stiffness_inverse(
     return np.ascontiguousarray(np.stack([K_inv[:, i, j] for i, j in _UPPER]))
 
 
-#: Lanes per block: two AVX-512 (or four AVX2) registers of float64 per row.
+#: Lanes per block (measured best of 8, 16, 32): four AVX2 registers of float64 per row.
 LANES: Final[int] = 16
 # Rows of a lane block (a flat buffer of ROWS * LANES floats, row r of lane d at
 # r * LANES + d). One buffer with compile-time offsets lets LLVM prove that rows do not
@@ -94,9 +89,8 @@ LANES: Final[int] = 16
 ROW_STATE = 0  # 15 rows: x (5), v (5), a (5)
 ROW_KINV = 15  # 15 rows: packed K_hat^-1
 ROW_DAMP = 30  # 3 rows: c_s, c_f, c_r
-ROW_FORCE = 33  # 4 rows: extra generalised forces on z_s, theta, z_tf, z_tr (control driver)
-ROW_SUM = 37  # 3 rows: running sums of squares (population driver)
-ROWS = 40
+ROW_SUM = 33  # 3 rows: running sums of squares (population driver)
+ROWS = 36
 
 
 @nb.njit(inline="always", fastmath=_FASTMATH)
