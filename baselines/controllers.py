@@ -29,7 +29,10 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from halfcar_env.params import DEFAULT_DESIGN, VehicleParams
+from halfcar_env.envs.config import ACTUATORS, EnvConfig
+from halfcar_env.envs.observations import observation_layout
+from halfcar_env.params import VehicleParams
+from halfcar_env.simulate import PAPER_SPEED
 
 __all__ = [
     "ACTUATORS",
@@ -45,61 +48,35 @@ __all__ = [
     "semi_active_action",
 ]
 
-ACTUATORS: tuple[str, ...] = ("active", "semi_active")
-
-
 @dataclass(frozen=True)
 class ControlContext:
-    """What a controller may know about the env it drives (read once per reset)."""
+    """What a controller may know about the env it drives (read once per reset).
 
-    actuator: str = "active"  # "active" or "semi_active"
-    observation: str = "sensors"  # "sensors" or "full_state"
-    params: VehicleParams = field(default_factory=VehicleParams)
-    passive_design: tuple[float, ...] = tuple(float(v) for v in DEFAULT_DESIGN)
-    speed: float = 24.4  # [m/s]
-    control_dt: float = 0.01  # [s]
-    max_force: float = 3000.0  # [N] active force at action +-1
-    c_min: float = 500.0  # [N s/m] semi-active damping at action -1
-    c_max: float = 8000.0  # [N s/m] semi-active damping at action +1
-    preview_distance: float = 0.0  # [m]
-    preview_points: int = 10  # [-]
-    actuator_lag: float = 0.0  # [s]
-    actuator_delay: int = 0  # [control steps]
+    ``config`` is the env's :class:`~halfcar_env.envs.EnvConfig` (every option, one
+    owner); ``speed`` the episode's speed, which a reset option may change; the
+    observation layout names each entry and its scale.
+    """
 
+    config: EnvConfig = field(default_factory=EnvConfig)
+    speed: float = PAPER_SPEED  # [m/s]
     observation_names: tuple[str, ...] = ()  # every observation entry, in order
     observation_scales: tuple[float, ...] = ()  # physical value = observation * scale
+
+    @classmethod
+    def from_options(cls, **options: Any) -> ControlContext:
+        """A context for an env made with these ``gym.make`` options (validated)."""
+        cfg = EnvConfig.from_kwargs(**options)
+        names, scales = observation_layout(cfg.observation, cfg.n_preview)
+        return cls(cfg, cfg.speed, names, tuple(float(v) for v in scales))
 
     @classmethod
     def from_env(cls, env: Any) -> ControlContext:
         """Read the context from a (wrapped) ``HalfCarRoadEnv`` after ``reset``."""
         u = getattr(env, "unwrapped", env)
-        missing = [n for n in _ENV_ATTRIBUTES if not hasattr(u, n)]
-        if missing:
-            raise TypeError(f"{type(u).__name__} lacks {', '.join(missing)}: controllers need a HalfCarRoad-v0 env")
-        return cls(
-            actuator=str(u.actuator),
-            observation=str(u.observation),
-            params=u.params,
-            passive_design=tuple(float(v) for v in np.ravel(u.passive_design)),
-            speed=float(u.speed),
-            control_dt=float(u.control_dt),
-            max_force=float(u.max_force),
-            c_min=float(u.c_min),
-            c_max=float(u.c_max),
-            preview_distance=float(u.preview_distance),
-            preview_points=int(u.preview_points),
-            actuator_lag=float(u.actuator_lag),
-            actuator_delay=int(u.actuator_delay),
-            observation_names=tuple(u.observation_names),
-            observation_scales=tuple(float(v) for v in u.observation_scales),
-        )
-
-
-_ENV_ATTRIBUTES = (
-    "actuator", "observation", "params", "passive_design", "speed", "control_dt", "max_force", "c_min",
-    "c_max", "preview_distance", "preview_points", "actuator_lag", "actuator_delay", "observation_names",
-    "observation_scales",
-)  # fmt: skip
+        if not isinstance(getattr(u, "config", None), EnvConfig):
+            raise TypeError(f"{type(u).__name__} has no EnvConfig: controllers need a HalfCarRoad-v0 env")
+        return cls(u.config, float(u.speed), tuple(u.observation_names),
+                   tuple(float(v) for v in u.observation_scales))  # fmt: skip
 
 
 class Controller(ABC):
@@ -133,10 +110,10 @@ class Controller(ABC):
     def reset(self, context: ControlContext | None = None) -> None:
         """Start an episode; ``context`` describes the env (speed may change per reset)."""
         if context is not None:
-            if context.actuator not in self.actuators:
+            if context.config.actuator not in self.actuators:
                 raise ValueError(
                     f"controller {self.name!r} supports actuator(s) {self.actuators}, "
-                    f"not {context.actuator!r}"
+                    f"not {context.config.actuator!r}"
                 )
             self.context = context
 
@@ -176,13 +153,11 @@ def measure(observation: NDArray[np.floating], info: Mapping[str, Any], ctx: Con
     the env's documented scales.
     """
     obs = np.asarray(observation, dtype=np.float64)
-    if ctx.observation == "full_state":
-        return _from_state(obs[:10], ctx.params)
+    if ctx.config.observation == "full_state":
+        return _from_state(obs[:10], ctx.config.params)
     names, scales = ctx.observation_names, ctx.observation_scales
     if not names:  # a hand-made context: the env's documented default layout
-        from halfcar_env.control import observation_layout
-
-        names, scales = observation_layout(ctx.observation, 0)
+        names, scales = observation_layout(ctx.config.observation, 0)
     idx = [names.index(n) for n in ("body_velocity_front", "body_velocity_rear",
                                     "deflection_rate_front", "deflection_rate_rear")]  # fmt: skip
     phys = obs[idx] * np.asarray(scales, dtype=np.float64)[idx]
@@ -195,12 +170,12 @@ def measure(observation: NDArray[np.floating], info: Mapping[str, Any], ctx: Con
 
 def force_action(force: NDArray[np.float64], ctx: ControlContext) -> NDArray[np.float32]:
     """Active action for desired forces [N] (clipped to the actuator's range)."""
-    return np.clip(np.asarray(force) / ctx.max_force, -1.0, 1.0).astype(np.float32)
+    return np.clip(np.asarray(force) / ctx.config.max_force, -1.0, 1.0).astype(np.float32)
 
 
 def damping_action(c: NDArray[np.float64], ctx: ControlContext) -> NDArray[np.float32]:
     """Semi-active action for damper coefficients [N s/m] on [c_min, c_max]."""
-    u = 2.0 * (np.asarray(c, dtype=np.float64) - ctx.c_min) / (ctx.c_max - ctx.c_min) - 1.0
+    u = 2.0 * (np.asarray(c, dtype=np.float64) - ctx.config.c_min) / (ctx.config.c_max - ctx.config.c_min) - 1.0
     return np.clip(u, -1.0, 1.0).astype(np.float32)
 
 
@@ -216,13 +191,13 @@ def semi_active_action(force: NDArray[np.float64], rate: NDArray[np.float64], ct
     v = np.asarray(rate, dtype=np.float64)
     feasible = f * v < 0.0
     if law == "onoff":
-        c = np.where(feasible, ctx.c_max, ctx.c_min)
+        c = np.where(feasible, ctx.config.c_max, ctx.config.c_min)
     elif law == "continuous":
         with np.errstate(divide="ignore", invalid="ignore"):
-            c = np.where(feasible, -f / np.where(v == 0.0, 1.0, v), ctx.c_min)
+            c = np.where(feasible, -f / np.where(v == 0.0, 1.0, v), ctx.config.c_min)
     else:
         raise ValueError(f"semi-active law must be 'continuous' or 'onoff', got {law!r}")
-    return damping_action(np.clip(c, ctx.c_min, ctx.c_max), ctx)
+    return damping_action(np.clip(c, ctx.config.c_min, ctx.config.c_max), ctx)
 
 
 # ---------------------------------------------------------------------- classes
@@ -252,9 +227,9 @@ class Passive(Controller):
 
     def act(self, observation: NDArray[np.floating], info: Mapping[str, Any]) -> NDArray[np.float32]:
         ctx = self.context
-        if ctx.actuator == "semi_active":
+        if ctx.config.actuator == "semi_active":
             # the variable damper held at the passive design's c_f, c_r
-            d = ctx.passive_design
+            d = ctx.config.passive_design
             return damping_action(np.array([d[3], d[5]]), ctx)
         return np.zeros(2, dtype=np.float32)
 
@@ -277,7 +252,7 @@ class _VelocityFeedback(Controller):
     def act(self, observation: NDArray[np.floating], info: Mapping[str, Any]) -> NDArray[np.float32]:
         m = measure(observation, info, self.context)
         f = self.desired_force(m)
-        if self.context.actuator == "semi_active":
+        if self.context.config.actuator == "semi_active":
             return semi_active_action(f, m.deflection_rate, self.context, self.law)
         return force_action(f, self.context)
 

@@ -32,6 +32,8 @@ from typing import Any
 
 import numpy as np
 
+from halfcar_env import ENV_ID
+from halfcar_env.envs.config import EnvConfig
 from halfcar_env.metrics import wk_frequency_response
 from halfcar_env.road import Road
 
@@ -41,8 +43,6 @@ from .suites import Episode, Scenario
 
 __all__ = ["ENV_ID", "Task", "compatibility", "episode_env_kwargs", "episode_road", "make_tasks", "run_episode",
            "run_task", "run_tasks", "skipped"]
-
-ENV_ID = "HalfCarRoad-v0"
 
 
 def episode_road(scenario: Scenario, seed: int) -> Road:
@@ -71,11 +71,7 @@ def compatibility(ctrl: Controller, scenario: Scenario) -> str | None:
 
 def _env_defaults() -> dict[str, Any]:
     """The env's default kwargs (what a scenario gets for a key it does not set)."""
-    import dataclasses
-
-    from halfcar_env.env import EnvConfig
-
-    return {f.name: getattr(EnvConfig(), f.name) for f in dataclasses.fields(EnvConfig)}
+    return EnvConfig().as_kwargs()
 
 
 def episode_env_kwargs(ctrl: Controller, scenario: Scenario) -> dict[str, Any]:
@@ -117,7 +113,7 @@ def _seat_acc_row(ctx: ControlContext) -> np.ndarray:
     """Row of A giving the seat acceleration from the 10-state (no input feed-through)."""
     from halfcar_env import state_space
 
-    return state_space(np.asarray(ctx.passive_design), ctx.params)[0][5]
+    return state_space(np.asarray(ctx.config.passive_design), ctx.config.params)[0][5]
 
 
 def run_episode(ctrl: Controller, episode: Episode, *, record: bool = False) -> EpisodeResult:
@@ -128,7 +124,7 @@ def run_episode(ctrl: Controller, episode: Episode, *, record: bool = False) -> 
     obs, info = env.reset(seed=int(episode.seed), options={"road": road, "speed": sc.speed})
     ctx = ControlContext.from_env(env)
     ctrl.reset(ctx)
-    p = ctx.params
+    p = ctx.config.params
     acc_row = _seat_acc_row(ctx)
     acc2, tf2, tr2, power, states, forces, times = [], [], [], [], [], [], []
     done = False
@@ -152,7 +148,7 @@ def run_episode(ctrl: Controller, episode: Episode, *, record: bool = False) -> 
     travel_r = S[:, 1] + p.b * S[:, 2] - S[:, 4]
     metrics = {
         "seat_acc_rms": float(np.sqrt(np.mean(acc2))),
-        "seat_acc_wk_rms": _wk_rms(seat_acc, 1.0 / ctx.control_dt),
+        "seat_acc_wk_rms": _wk_rms(seat_acc, 1.0 / ctx.config.control_dt),
         "tire_defl_front_rms": float(np.sqrt(np.mean(tf2))),
         "tire_defl_rear_rms": float(np.sqrt(np.mean(tr2))),
         "travel_front_rms": float(np.sqrt(np.mean(travel_f**2))),
@@ -166,7 +162,7 @@ def run_episode(ctrl: Controller, episode: Episode, *, record: bool = False) -> 
             raise FloatingPointError(f"{ctrl.name} on {episode.key}: metric {k} is not finite")
     trace = None
     if record:
-        trace = {"t": np.array(times), "dt": ctx.control_dt, "seat_acc": seat_acc,
+        trace = {"t": np.array(times), "dt": ctx.config.control_dt, "seat_acc": seat_acc,
                  "travel_front": travel_f, "force_front": F[:, 0]}  # fmt: skip
     return EpisodeResult(policy=ctrl.name, scenario=sc.name, seed=episode.seed, split=episode.split,
                          metrics=metrics, n_steps=len(times), trace=trace)  # fmt: skip
@@ -220,7 +216,7 @@ def make_tasks(policies: Sequence[str], episodes: Sequence[Episode], trace_key: 
 def run_tasks(tasks: Sequence[Task], controllers: Mapping[str, Controller], client: Any = None,
               on_result: Callable[[int, Any], None] | None = None) -> list[EpisodeResult]:  # fmt: skip
     """All tasks' results, in task order; on Dask when ``client`` is given."""
-    from halfcar_env.distributed import map_tasks
+    from halfcar_env.util.distributed import map_tasks
 
     if client is None:
         parts = []

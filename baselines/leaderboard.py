@@ -14,7 +14,7 @@ and written only at the end, each atomically, so an error leaves no partial
 leaderboard behind. Exit status: 0 success, 2 bad input, 1 failure while running.
 
 ``--workers N`` runs the episodes on a Dask ``LocalCluster`` of N processes,
-``--scheduler ADDRESS`` on an existing cluster (``halfcar_env.distributed``);
+``--scheduler ADDRESS`` on an existing cluster (``halfcar_env.util.distributed``);
 in-process is the default. The results do not depend on the choice.
 """
 
@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 import halfcar_env
-from halfcar_env.io import atomic_write_bytes
+from halfcar_env.util.io import atomic_write_bytes
 
 from . import evaluate
 from .controllers import Controller, Passive
@@ -170,7 +170,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     try:
-        from halfcar_env.distributed import dask_client
+        from halfcar_env.util.distributed import dask_client
 
         with dask_client(workers=args.workers, scheduler=args.scheduler) as client:
             files = run_leaderboard(suite, controllers, client=client, splits=splits, plots=not args.no_plots,

@@ -52,7 +52,8 @@ from collections.abc import Mapping
 from typing import Any
 
 from halfcar_env import state_space
-from halfcar_env.params import VehicleParams
+from halfcar_env.params import SPEED_RANGE, VehicleParams
+from halfcar_env.util.validate import positive, real
 from halfcar_env.road import DEFAULT_BAND
 
 from .controllers import ControlContext, Controller, force_action, measure, semi_active_action
@@ -212,10 +213,8 @@ def design_lqr(
     ``actuator_lag`` [s] > 0 adds the first-order force lag to the plant; ``band``
     [cycle/m] is the road's spatial band, whose lower edge sets the prediction decay.
     """
-    if not (np.isfinite(speed) and speed > 0.0):
-        raise ValueError(f"speed must be a positive finite number [m/s], got {speed!r}")
-    if not (np.isfinite(actuator_lag) and actuator_lag >= 0.0):
-        raise ValueError(f"actuator_lag must be >= 0 [s], got {actuator_lag!r}")
+    speed = real("speed", speed, SPEED_RANGE)
+    actuator_lag = positive("actuator_lag", actuator_lag, "s", allow_zero=True)
     key = tuple(float(v) for v in np.asarray(design, dtype=np.float64).ravel())
     if len(key) != 6:
         raise ValueError(f"design must have 6 values [k_s, c_s, k_f, c_f, k_r, c_r], got {len(key)}")
@@ -301,13 +300,13 @@ class LQR(Controller):
     def reset(self, context: ControlContext | None = None) -> None:
         super().reset(context)
         ctx = self.context
-        if ctx.actuator_delay:
+        if ctx.config.actuator_delay:
             raise ValueError(f"{self.name}: actuator_delay > 0 is not modelled by the LQR design")
-        self.gains = design_lqr(ctx.passive_design, ctx.params, ctx.speed, self.weights, ctx.actuator_lag)
+        self.gains = design_lqr(ctx.config.passive_design, ctx.config.params, ctx.speed, self.weights, ctx.config.actuator_lag)
 
     def _plant_state(self, obs: NDArray[np.float64], info: Mapping[str, Any]) -> NDArray[np.float64]:
         s = obs[:10]
-        if self.context.actuator_lag > 0.0:
+        if self.context.config.actuator_lag > 0.0:
             f = np.asarray(info.get("actuator_force", np.zeros(2)), dtype=np.float64)
             return np.concatenate([s, f])
         return s
@@ -324,9 +323,9 @@ class LQR(Controller):
         obs = np.asarray(observation, dtype=np.float64)
         u = -self.gains.K @ self._plant_state(obs, info) + self.feedforward(obs, info)
         ctx = self.context
-        if ctx.actuator == "semi_active":
+        if ctx.config.actuator == "semi_active":
             m = measure(obs, info, ctx)
-            d = ctx.passive_design
+            d = ctx.config.passive_design
             total = u - np.array([d[3], d[5]]) * m.deflection_rate
             return semi_active_action(total, m.deflection_rate, ctx, "continuous")
         return force_action(u, ctx)
@@ -349,15 +348,15 @@ class PreviewLQR(LQR):
         super().reset(context)
         ctx = self.context
         assert self.gains is not None
-        self._wb = ctx.params.wheelbase
-        h_front = ctx.preview_distance / ctx.speed
-        step = min(ctx.control_dt, 0.005)  # quadrature step [s]; well below the 13 Hz wheel hop
+        self._wb = ctx.config.params.wheelbase
+        h_front = ctx.config.preview_distance / ctx.speed
+        step = min(ctx.config.control_dt, 0.005)  # quadrature step [s]; well below the 13 Hz wheel hop
         self.kernels = preview_kernels(self.gains, h_front, h_front + self._wb / ctx.speed, step)
         # road heights seen so far: (distance of the front wheel [m], height [m])
         self._x_hist: list[float] = []
         self._y_hist: list[float] = []
-        n = ctx.preview_points if ctx.preview_distance > 0.0 else 0
-        self._preview_x = (np.arange(1, n + 1) * ctx.preview_distance / n) if n else np.zeros(0)
+        n = ctx.config.preview_points if ctx.config.preview_distance > 0.0 else 0
+        self._preview_x = (np.arange(1, n + 1) * ctx.config.preview_distance / n) if n else np.zeros(0)
 
     def _profile(self, x_now: float, obs: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
         xs = np.array(self._x_hist[-400:] + list(x_now + self._preview_x))
@@ -368,7 +367,7 @@ class PreviewLQR(LQR):
     def feedforward(self, obs: NDArray[np.float64], info: Mapping[str, Any]) -> NDArray[np.float64]:
         ctx, k = self.context, self.kernels
         v = ctx.speed
-        x_now = v * float(info.get("t", len(self._x_hist) * ctx.control_dt))
+        x_now = v * float(info.get("t", len(self._x_hist) * ctx.config.control_dt))
         if not self._x_hist or x_now > self._x_hist[-1]:
             self._x_hist.append(x_now)
             self._y_hist.append(float(obs[10]))

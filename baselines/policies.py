@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from halfcar_env.envs.config import space_options
 from halfcar_env.params import DESIGN_NAMES, as_design_array
 
 from .controllers import Controller, Groundhook, Hybrid, Passive, Skyhook
@@ -60,8 +61,7 @@ STUDY = {"nsga2-knee": "knee", "nsga2-min-f1": "min-f1"}
 
 # Env kwargs that fix the observation/action spaces or their meaning: a learned
 # policy is only scored on scenarios that agree with its training env on these.
-_SPACE_KEYS = ("observation", "actuator", "preview_distance", "preview_points", "control_dt",
-               "max_force", "c_min", "c_max")  # fmt: skip
+_SPACE_KEYS = space_options()
 
 
 # ---------------------------------------------------------------- NSGA-II designs

@@ -24,7 +24,6 @@ so every policy meets exactly the same road.
 from __future__ import annotations
 
 import hashlib
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,18 +31,15 @@ from typing import Any
 
 import yaml
 
-from halfcar_env.road import ISO8608_LIMITS
+from halfcar_env.envs.config import EnvConfig, scenario_options
 
 __all__ = ["SUITE_DIR", "Episode", "Scenario", "Suite", "SuiteError", "load_suite"]
 
 SUITE_DIR = Path(__file__).resolve().parent / "suites"
 
-#: Env kwargs a scenario may set (the env's constructor kwargs, control mode).
-ENV_KEYS = frozenset({
-    "actuator", "observation", "preview_distance", "preview_points", "control_dt", "dt",
-    "max_force", "c_min", "c_max", "actuator_lag", "actuator_delay", "passive_design",
-    "road_classes", "segment_length", "speed", "travel_limit", "reward_weights",
-})  # fmt: skip
+#: Env kwargs a scenario may set: every option of the env but those an episode supplies
+#: (the mode, the road seed, rendering, vehicle params objects).
+ENV_KEYS = scenario_options()
 _SCENARIO_KEYS = ENV_KEYS | {"name"}
 _TOP_KEYS = {"suite", "version", "description", "defaults", "scenarios", "seeds", "trace_scenario"}
 
@@ -59,7 +55,7 @@ class Scenario:
     name: str
     road_classes: str
     speed: float  # [m/s]
-    segment_length: float  # [m] per class letter
+    segment_length: float | tuple[float, ...]  # [m] per class letter
     actuator: str
     observation: str
     env_kwargs: tuple[tuple[str, Any], ...]  # every env kwarg, sorted by key
@@ -108,14 +104,6 @@ def _fail(path: str, msg: str) -> SuiteError:
     return SuiteError(f"suite file {path}: {msg}")
 
 
-def _check_number(path: str, where: str, value: Any, positive: bool = True) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise _fail(path, f"{where} must be a finite number, got {value!r}")
-    if positive and value <= 0:
-        raise _fail(path, f"{where} must be > 0, got {value!r}")
-    return float(value)
-
-
 def _scenario(path: str, i: int, raw: Any, defaults: Mapping[str, Any]) -> Scenario:
     if not isinstance(raw, Mapping):
         raise _fail(path, f"scenarios[{i}] must be a mapping, got {type(raw).__name__}")
@@ -129,29 +117,15 @@ def _scenario(path: str, i: int, raw: Any, defaults: Mapping[str, Any]) -> Scena
     for key in ("road_classes", "speed", "segment_length"):
         if key not in kw:
             raise _fail(path, f"scenario {name!r} has no {key!r} (set it there or in defaults)")
-    classes = kw["road_classes"]
-    if not isinstance(classes, str) or not classes or any(c not in ISO8608_LIMITS for c in classes):
-        raise _fail(path, f"scenario {name!r}: road_classes must be a string of ISO 8608 letters "
-                          f"({''.join(ISO8608_LIMITS)}), got {classes!r}")  # fmt: skip
-    speed = _check_number(path, f"scenario {name!r} speed [m/s]", kw["speed"])
-    seg = _check_number(path, f"scenario {name!r} segment_length [m]", kw["segment_length"])
-    actuator = kw.setdefault("actuator", "active")
-    if actuator not in ("active", "semi_active"):
-        raise _fail(path, f"scenario {name!r}: actuator must be 'active' or 'semi_active', got {actuator!r}")
-    observation = kw.setdefault("observation", "sensors")
-    if observation not in ("sensors", "full_state"):
-        raise _fail(path, f"scenario {name!r}: observation must be 'sensors' or 'full_state', got {observation!r}")
-    for key in ("control_dt", "dt", "max_force", "c_min", "c_max", "travel_limit"):
-        if key in kw:
-            _check_number(path, f"scenario {name!r} {key}", kw[key])
-    for key in ("preview_distance", "actuator_lag"):
-        if key in kw:
-            _check_number(path, f"scenario {name!r} {key}", kw[key], positive=False)
-            if kw[key] < 0:
-                raise _fail(path, f"scenario {name!r}: {key} must be >= 0, got {kw[key]!r}")
+    kw.setdefault("actuator", "active")
+    kw.setdefault("observation", "sensors")
     kw["mode"] = "control"
-    return Scenario(name=name, road_classes=classes, speed=speed, segment_length=seg,
-                    actuator=actuator, observation=observation,
+    try:  # the env's own validation: a suite accepts exactly what gym.make accepts
+        cfg = EnvConfig.from_kwargs(**kw)
+    except ValueError as exc:
+        raise _fail(path, f"scenario {name!r}: {exc}") from None
+    return Scenario(name=name, road_classes=cfg.road_classes, speed=cfg.speed, segment_length=cfg.segment_length,
+                    actuator=cfg.actuator, observation=cfg.observation,
                     env_kwargs=tuple(sorted(kw.items())))  # fmt: skip
 
 

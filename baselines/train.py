@@ -35,7 +35,7 @@ import yaml
 
 __all__ = ["ALGOS", "HYPERPARAM_DIR", "TrainConfig", "load_hyperparams", "main", "parse_env_kwargs", "train"]
 
-ENV_ID = "HalfCarRoad-v0"
+from halfcar_env import ENV_ID
 HYPERPARAM_DIR = Path(__file__).resolve().parent / "hyperparams"
 ALGOS = ("ppo", "sac", "td3")
 # rl-zoo3 keys that configure the run rather than the algorithm's constructor.

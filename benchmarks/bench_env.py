@@ -28,7 +28,7 @@ import numpy as np
 from gymnasium.envs.classic_control.cartpole import CartPoleVectorEnv
 
 import halfcar_env  # noqa: F401  (registers HalfCarRoad-v0)
-from halfcar_env.vector_env import HalfCarRoadVectorEnv
+from halfcar_env.envs.vector import HalfCarRoadVectorEnv
 
 
 def run_single(env: gym.Env, actions: np.ndarray) -> tuple[float, int]:

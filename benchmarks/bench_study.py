@@ -88,14 +88,15 @@ def main() -> None:
 
     import halfcar_env as hc
     from nsga2_study.problem import StudySettings
-    from nsga2_study.run import run_study
+    from nsga2_study.run import RunOptions, run_study
 
     settings = StudySettings(pop_size=args.pop, generations=args.generations, seed=1)
     hc.evaluate_designs(hc.DEFAULT_DESIGN, hc.Road.iso8608("A", 10.0, seed=0))  # load numba's cache
     load0 = os.getloadavg()
     with tempfile.TemporaryDirectory() as d:
         t0 = time.perf_counter()
-        (result,) = run_study(settings, d, quiet=True, figures=True, hv_helper={"auto": None, "on": True, "off": False}[args.hv_helper])
+        (result,) = run_study(settings, d, RunOptions(quiet=True, figures=True,
+                                                      hv_helper={"auto": None, "on": True, "off": False}[args.hv_helper]))
         wall = time.perf_counter() - t0
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     load1 = os.getloadavg()

@@ -1,7 +1,8 @@
 """halfcar-env: the 5-DOF half-car ride model of Fossati & Miguel on ISO 8608 roads.
 
-The physics core (roads, model, Newmark kernel, metrics, spectral oracle) imports no
-gymnasium; the Gymnasium adapters sit on top of it and are registered on import.
+The physics core (params, road/, model, kernels/, simulate, spectral, metrics)
+imports no gymnasium; the Gymnasium layer (envs/) sits on top of it and registers
+``HalfCarRoad-v0`` on import.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ from .params import (
     design_to_unit,
 )
 from .road import DEFAULT_BAND, ISO8608_LIMITS, ROAD_CLASSES, Road, RoadInputs
+from .envs.registration import ENV_ID
 from .simulate import PAPER_SPEED, SimulationResult, evaluate_designs, simulate
 from .spectral import frequency_response, spectral_objectives
 
@@ -39,6 +41,7 @@ __all__ = [
     "DEFAULT_BAND",
     "EpisodeMetrics",
     "DEFAULT_DESIGN",
+    "ENV_ID",
     "DESIGN_LOWER",
     "DESIGN_NAMES",
     "DESIGN_UNITS",
@@ -68,6 +71,6 @@ __all__ = [
     "stiffness_matrix",
 ]
 
-from .registration import register_envs
+from .envs.registration import register_envs
 
 register_envs()

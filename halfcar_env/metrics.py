@@ -26,8 +26,13 @@ import numpy as np
 import scipy.signal
 from numpy.typing import ArrayLike, NDArray
 
+from .params import STANDARD_GRAVITY, VehicleParams, static_wheel_loads
+from .util.validate import as_finite_array, positive
+
 __all__ = [
     "EpisodeMetrics",
+    "ROAD_SIGNALS",
+    "STANDARD_GRAVITY",
     "WorkingSpace",
     "WK_PARAMETERS",
     "dynamic_tire_force",
@@ -43,48 +48,12 @@ __all__ = [
     "working_space",
 ]
 
-STANDARD_GRAVITY = 9.80665  # m/s^2, ISO 80000-3
-
 #: ISO 2631-1:1997 Annex A, Table A.2, row Wk (frequencies in Hz). Q1 = Q2 =
 #: 1/sqrt(2) makes the band limits 2nd-order Butterworth sections.
 WK_PARAMETERS: dict[str, float] = {
     "f1": 0.4, "f2": 100.0, "f3": 12.5, "f4": 12.5, "Q4": 0.63,
     "f5": 2.37, "Q5": 0.91, "f6": 3.35, "Q6": 0.91,
 }
-
-# Vehicle constants episode_metrics needs (I_s is accepted but unused).
-_VEHICLE_FIELDS = ("m_c", "m_s", "I_s", "m_tf", "m_tr", "k_tf", "k_tr",
-                   "c_tf", "c_tr", "a", "b", "r")
-
-
-# --------------------------------------------------------------------------
-# validation helpers
-# --------------------------------------------------------------------------
-def _as_finite(x: ArrayLike, name: str, min_ndim: int = 0) -> NDArray[np.float64]:
-    """Convert to a float array, rejecting non-numeric, NaN/inf and too few dims."""
-    try:
-        arr = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be numeric array-like: {exc}") from exc
-    if arr.ndim < min_ndim:
-        raise ValueError(f"{name} must have at least {min_ndim} dimension(s), "
-                         f"got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} contains NaN or infinite values")
-    return arr
-
-
-def _positive(x: Any, name: str, allow_zero: bool = False) -> float:
-    """Validate a scalar physical constant (masses, stiffnesses, lengths)."""
-    try:
-        v = float(x)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a real number, got {x!r}") from exc
-    if not np.isfinite(v) or v < 0.0 or (v == 0.0 and not allow_zero):
-        bound = ">= 0" if allow_zero else "> 0"
-        raise ValueError(f"{name} must be finite and {bound}, got {v}")
-    return v
-
 
 # --------------------------------------------------------------------------
 # RMS and the paper's objectives
@@ -96,7 +65,7 @@ def rms(signal: ArrayLike, axis: int = -1) -> NDArray[np.float64]:
     as the plain mean over *all* samples (uniform time step), no trapezoid
     weights, so the result does not depend on how end points are treated.
     """
-    x = _as_finite(signal, "signal", min_ndim=1)
+    x = as_finite_array("signal", signal, min_ndim=1)
     try:
         n = x.shape[axis]
     except IndexError as exc:
@@ -117,7 +86,7 @@ def paper_objectives(seat_acc: ArrayLike, z_tf: ArrayLike, z_rf: ArrayLike,
     shape ``batch + (3,)``.
     """
     names = ("seat_acc", "z_tf", "z_rf", "z_tr", "z_rr")
-    arrs = [_as_finite(v, n, min_ndim=1)
+    arrs = [as_finite_array(n, v, min_ndim=1)
             for v, n in zip((seat_acc, z_tf, z_rf, z_tr, z_rr), names)]
     lengths = {n: a.shape[-1] for n, a in zip(names, arrs)}
     if len(set(lengths.values())) != 1:
@@ -155,12 +124,12 @@ def working_space(z: ArrayLike, a: float, b: float) -> WorkingSpace:
     ``z`` has shape ``(..., 5, n_t)``. Signs follow section 4.3 and the
     attachment points of NOTES item 2, so pure pitch gives opposite signs.
     """
-    zz = _as_finite(z, "z", min_ndim=2)
+    zz = as_finite_array("z", z, min_ndim=2)
     if zz.shape[-2] != 5 or zz.shape[-1] == 0:
         raise ValueError(f"z must have shape (..., 5, n_t) with n_t >= 1, "
                          f"got {zz.shape}")
-    a_ = _positive(a, "a")
-    b_ = _positive(b, "b")
+    a_ = positive("a", a)
+    b_ = positive("b", b)
     z_s, theta, z_tf, z_tr = zz[..., 1, :], zz[..., 2, :], zz[..., 3, :], zz[..., 4, :]
     front = z_s - a_ * theta - z_tf
     rear = z_s + b_ * theta - z_tr
@@ -170,35 +139,6 @@ def working_space(z: ArrayLike, a: float, b: float) -> WorkingSpace:
                         rear_max_abs=np.max(np.abs(rear), axis=-1))
 
 
-def static_wheel_loads(m_c: float, m_s: float, m_tf: float, m_tr: float,
-                       a: float, b: float, r: float,
-                       g: float = STANDARD_GRAVITY) -> tuple[float, float]:
-    """Static tire loads ``(front, rear)`` [N] at equilibrium.
-
-    The body weight acts at the CG and the seat weight at ``r`` ahead of it
-    (towards the front axle, the side of ``z_s - r*theta``). Moments about
-    the rear axle give the front suspension load
-    ``g*(m_s*b + m_c*(b + r))/(a + b)``; the rear follows from vertical
-    balance. Each tire also carries its own wheel mass.
-    """
-    m_c_ = _positive(m_c, "m_c", allow_zero=True)
-    m_s_ = _positive(m_s, "m_s")
-    m_tf_ = _positive(m_tf, "m_tf", allow_zero=True)
-    m_tr_ = _positive(m_tr, "m_tr", allow_zero=True)
-    a_, b_, g_ = _positive(a, "a"), _positive(b, "b"), _positive(g, "g")
-    try:
-        r_ = float(r)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"r must be a real number, got {r!r}") from exc
-    # A seat outside the wheelbase could unload an axle: not a half-car we model.
-    if not np.isfinite(r_) or not (-b_ <= r_ <= a_):
-        raise ValueError(f"r must lie between the axles (-b <= r <= a), got r={r_}")
-    wheelbase = a_ + b_
-    front_susp = g_ * (m_s_ * b_ + m_c_ * (b_ + r_)) / wheelbase
-    rear_susp = g_ * (m_s_ * a_ + m_c_ * (a_ - r_)) / wheelbase
-    return front_susp + m_tf_ * g_, rear_susp + m_tr_ * g_
-
-
 def dynamic_tire_force(k_t: float, c_t: float, z_road: ArrayLike, zd_road: ArrayLike,
                        z_tire: ArrayLike, zd_tire: ArrayLike) -> NDArray[np.float64]:
     """Dynamic tire force ``k_t*(z_R - z_t) + c_t*(zd_R - zd_t)`` [N].
@@ -206,12 +146,12 @@ def dynamic_tire_force(k_t: float, c_t: float, z_road: ArrayLike, zd_road: Array
     Positive means extra compression (the road pushes the wheel up), the
     force that eqs. (7)-(8) apply to the wheel on top of the static load.
     """
-    k = _positive(k_t, "k_t")
-    c = _positive(c_t, "c_t", allow_zero=True)
-    zr = _as_finite(z_road, "z_road")
-    zdr = _as_finite(zd_road, "zd_road")
-    zt = _as_finite(z_tire, "z_tire")
-    zdt = _as_finite(zd_tire, "zd_tire")
+    k = positive("k_t", k_t)
+    c = positive("c_t", c_t, allow_zero=True)
+    zr = as_finite_array("z_road", z_road)
+    zdr = as_finite_array("zd_road", zd_road)
+    zt = as_finite_array("z_tire", z_tire)
+    zdt = as_finite_array("zd_tire", zd_tire)
     try:
         return k * (zr - zt) + c * (zdr - zdt)
     except ValueError as exc:
@@ -222,7 +162,7 @@ def dynamic_tire_force(k_t: float, c_t: float, z_road: ArrayLike, zd_road: Array
 def dynamic_tire_load_ratio(tire_force_dynamic: ArrayLike,
                             static_load: float) -> NDArray[np.float64]:
     """RMS(dynamic tire force) / static load (dimensionless, over last axis)."""
-    return rms(tire_force_dynamic) / _positive(static_load, "static_load")
+    return rms(tire_force_dynamic) / positive("static_load", static_load)
 
 
 def tire_liftoff_count(tire_force_dynamic: ArrayLike, static_load: float) -> int:
@@ -231,8 +171,8 @@ def tire_liftoff_count(tire_force_dynamic: ArrayLike, static_load: float) -> int
     The linear tire model keeps pulling the wheel down through zero contact
     force, so this count flags episodes where that model is no longer physical.
     """
-    f = _as_finite(tire_force_dynamic, "tire_force_dynamic")
-    return int(np.count_nonzero(_positive(static_load, "static_load") + f < 0.0))
+    f = as_finite_array("tire_force_dynamic", tire_force_dynamic)
+    return int(np.count_nonzero(positive("static_load", static_load) + f < 0.0))
 
 
 # --------------------------------------------------------------------------
@@ -265,7 +205,7 @@ def wk_frequency_response(f: ArrayLike) -> NDArray[np.complex128]:
 
     ``|H|`` reproduces ISO 2631-1 Table 3 (e.g. 0.418 at 0.5 Hz, 1.039 at 5 Hz).
     """
-    ff = _as_finite(f, "f")
+    ff = as_finite_array("f", f)
     s = 2j * np.pi * ff
     h = np.ones_like(s)
     for num, den, _ in _wk_analog_sections():
@@ -328,8 +268,8 @@ def wk_weighted_rms(acc: ArrayLike, fs: float, *, skip: float = 0.0) -> NDArray[
     drop the filter transient of a test tone.
     """
     fs_ = _check_fs(fs)
-    x = _as_finite(acc, "acc", min_ndim=1)
-    skip_ = _positive(skip, "skip", allow_zero=True)
+    x = as_finite_array("acc", acc, min_ndim=1)
+    skip_ = positive("skip", skip, allow_zero=True)
     n_skip = int(round(skip_ * fs_))
     if n_skip >= x.shape[-1]:
         raise ValueError(f"skip = {skip_} s removes all {x.shape[-1]} samples")
@@ -364,46 +304,20 @@ class EpisodeMetrics:
         return asdict(self)
 
 
-def _vehicle_constants(params: Any, overrides: dict[str, float | None]) -> dict[str, float]:
-    """Merge attribute-style ``params`` with keyword overrides; all required."""
-    out: dict[str, float] = {}
-    missing = []
-    for name in _VEHICLE_FIELDS:
-        value = overrides.get(name)
-        if value is None and params is not None:
-            value = getattr(params, name, None)
-        if value is None:
-            missing.append(name)
-            continue
-        out[name] = _positive(value, name, allow_zero=name in ("m_c", "c_tf", "c_tr"))
-    if missing:
-        raise ValueError(f"vehicle constants missing: {', '.join(missing)} (pass them "
-                         f"as keywords or via an object with these attributes)")
-    return out
+ROAD_SIGNALS = ("z_road_f", "zd_road_f", "z_road_r", "zd_road_r")
 
 
-def episode_metrics(t: ArrayLike, z: ArrayLike, zd: ArrayLike, zdd: ArrayLike,
-                    z_road_f: ArrayLike, zd_road_f: ArrayLike,
-                    z_road_r: ArrayLike, zd_road_r: ArrayLike,
-                    params: Any = None, *, travel_limit: float | None = None,
-                    m_c: float | None = None, m_s: float | None = None,
-                    I_s: float | None = None, m_tf: float | None = None,
-                    m_tr: float | None = None, k_tf: float | None = None,
-                    k_tr: float | None = None, c_tf: float | None = None,
-                    c_tr: float | None = None, a: float | None = None,
-                    b: float | None = None, r: float | None = None,
-                    g: float | None = None) -> EpisodeMetrics:
+def episode_metrics(t: ArrayLike, z: ArrayLike, zd: ArrayLike, zdd: ArrayLike, road: ArrayLike,
+                    params: VehicleParams, *, travel_limit: float | None = None) -> EpisodeMetrics:
     """Summarise one simulated episode.
 
-    ``t`` is a uniform time grid (n_t,) with 1/dt > 200 Hz (Wk filter);
-    ``z``, ``zd``, ``zdd`` have shape (5, n_t); road signals (n_t,). Vehicle
-    constants come from ``params`` (any object with attributes m_c, m_s, I_s,
-    m_tf, m_tr, k_tf, k_tr, c_tf, c_tr, a, b, r, e.g. ``VehicleParams``)
-    and/or keyword floats, keywords taking precedence. ``travel_limit`` [m]
-    counts samples where |working space| exceeds it (front + rear). Gravity
-    for the static loads: ``g`` keyword, else ``params.g``, else 9.80665.
+    ``t`` is a uniform time grid (n_t,) with 1/dt > 200 Hz (Wk filter); ``z``,
+    ``zd``, ``zdd`` have shape (5, n_t); ``road`` (4, n_t) holds the road inputs
+    [z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt] (:data:`ROAD_SIGNALS`). Vehicle constants and
+    gravity come from ``params``. ``travel_limit`` [m] counts samples where
+    |working space| exceeds it (front + rear).
     """
-    tt = _as_finite(t, "t")
+    tt = as_finite_array("t", t)
     if tt.ndim != 1 or tt.size < 2:
         raise ValueError(f"t must be 1-D with at least 2 samples, got shape {tt.shape}")
     n_t = tt.size
@@ -416,47 +330,32 @@ def episode_metrics(t: ArrayLike, z: ArrayLike, zd: ArrayLike, zdd: ArrayLike,
         raise ValueError(f"t must be uniformly sampled (step varies from "
                          f"{dt.min():.3g} to {dt.max():.3g} s)")
     fs = 1.0 / float(np.mean(dt))
-
     states = {}
     for name, val in (("z", z), ("zd", zd), ("zdd", zdd)):
-        arr = _as_finite(val, name)
+        arr = as_finite_array(name, val)
         if arr.shape != (5, n_t):
             raise ValueError(f"{name} must have shape (5, n_t) = (5, {n_t}), got {arr.shape}")
         states[name] = arr
-    roads = {}
-    for name, val in (("z_road_f", z_road_f), ("zd_road_f", zd_road_f),
-                      ("z_road_r", z_road_r), ("zd_road_r", zd_road_r)):
-        arr = _as_finite(val, name)
-        if arr.shape != (n_t,):
-            raise ValueError(f"{name} must have shape (n_t,) = ({n_t},), got {arr.shape}")
-        roads[name] = arr
+    rd = as_finite_array("road", road)
+    if rd.shape != (4, n_t):
+        raise ValueError(f"road must have shape (4, n_t) = (4, {n_t}), rows {', '.join(ROAD_SIGNALS)}; "
+                         f"got {rd.shape}")
+    if not isinstance(params, VehicleParams):
+        raise ValueError(f"params must be a halfcar_env.VehicleParams, got {type(params).__name__}")
     if travel_limit is not None:
-        travel_limit = _positive(travel_limit, "travel_limit")
-
-    p = _vehicle_constants(params, {"m_c": m_c, "m_s": m_s, "I_s": I_s, "m_tf": m_tf,
-                                    "m_tr": m_tr, "k_tf": k_tf, "k_tr": k_tr,
-                                    "c_tf": c_tf, "c_tr": c_tr, "a": a, "b": b, "r": r})
-    if g is None:
-        g = getattr(params, "g", None)
-    g_ = STANDARD_GRAVITY if g is None else _positive(g, "g")
+        travel_limit = positive("travel_limit", travel_limit)
+    p = params
     zz, zdv = states["z"], states["zd"]
     seat_acc = states["zdd"][0]
-
-    f1, f2, f3 = paper_objectives(seat_acc, zz[3], roads["z_road_f"],
-                                  zz[4], roads["z_road_r"])
-    ws = working_space(zz, p["a"], p["b"])
+    f1, f2, f3 = paper_objectives(seat_acc, zz[3], rd[0], zz[4], rd[2])
+    ws = working_space(zz, p.a, p.b)
     hits = 0
     if travel_limit is not None:
         hits = int(np.count_nonzero(np.abs(ws.front) > travel_limit)
                    + np.count_nonzero(np.abs(ws.rear) > travel_limit))
-
-    load_f, load_r = static_wheel_loads(p["m_c"], p["m_s"], p["m_tf"], p["m_tr"],
-                                        p["a"], p["b"], p["r"], g=g_)
-    force_f = dynamic_tire_force(p["k_tf"], p["c_tf"], roads["z_road_f"],
-                                 roads["zd_road_f"], zz[3], zdv[3])
-    force_r = dynamic_tire_force(p["k_tr"], p["c_tr"], roads["z_road_r"],
-                                 roads["zd_road_r"], zz[4], zdv[4])
-
+    load_f, load_r = p.static_wheel_loads
+    force_f = dynamic_tire_force(p.k_tf, p.c_tf, rd[0], rd[1], zz[3], zdv[3])
+    force_r = dynamic_tire_force(p.k_tr, p.c_tr, rd[2], rd[3], zz[4], zdv[4])
     return EpisodeMetrics(
         seat_acc_rms=float(f1),
         seat_acc_wk_rms=float(wk_weighted_rms(seat_acc, fs)),

@@ -32,7 +32,7 @@ from typing import Final
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .params import VehicleParams, as_design_array
+from .params import VehicleParams, as_design_array, as_params
 
 N_DOF: Final[int] = 5
 DOF_NAMES: Final[tuple[str, ...]] = ("z_c", "z_s", "theta_s", "z_tf", "z_tr")
@@ -53,7 +53,7 @@ def connectivity(params: VehicleParams) -> dict[str, NDArray[np.float64]]:
 
 def mass_matrix(params: VehicleParams | None = None) -> NDArray[np.float64]:
     """M of eq. (10), shape (5, 5)."""
-    params = params or VehicleParams()
+    params = as_params(params)
     return np.diag(params.mass_diagonal)
 
 
@@ -78,14 +78,14 @@ def _assemble(
 
 def stiffness_matrix(designs: ArrayLike, params: VehicleParams | None = None) -> NDArray[np.float64]:
     """K of eq. (12) for each design of eq. (19): shape (n, 5, 5)."""
-    params = params or VehicleParams()
+    params = as_params(params)
     X = as_design_array(designs, check_bounds=False)
     return _assemble(X[:, 0], X[:, 2], X[:, 4], params.k_tf, params.k_tr, params)
 
 
 def damping_matrix(designs: ArrayLike, params: VehicleParams | None = None) -> NDArray[np.float64]:
     """C of eq. (11) for each design of eq. (19): shape (n, 5, 5)."""
-    params = params or VehicleParams()
+    params = as_params(params)
     X = as_design_array(designs, check_bounds=False)
     return _assemble(X[:, 1], X[:, 3], X[:, 5], params.c_tf, params.c_tr, params)
 
@@ -101,7 +101,7 @@ def road_forcing(
 
     F = [0, 0, 0, k_tf z_Rf + c_tf dz_Rf/dt, k_tr z_Rr + c_tr dz_Rr/dt]^T
     """
-    params = params or VehicleParams()
+    params = as_params(params)
     front = params.k_tf * np.asarray(z_front) + params.c_tf * np.asarray(zd_front)
     rear = params.k_tr * np.asarray(z_rear) + params.c_tr * np.asarray(zd_rear)
     front, rear = np.broadcast_arrays(front, rear)
@@ -117,14 +117,14 @@ def actuator_matrix(params: VehicleParams | None = None) -> NDArray[np.float64]:
     Column j is e_front / e_rear: a positive force extends that suspension, pushing
     the body up at its attachment point and the wheel down.
     """
-    params = params or VehicleParams()
+    params = as_params(params)
     e = connectivity(params)
     return np.stack([e["front"], e["rear"]], axis=1)
 
 
 def natural_frequencies(designs: ArrayLike, params: VehicleParams | None = None) -> NDArray[np.float64]:
     """Undamped natural frequencies [Hz] of each design, ascending, shape (n, 5)."""
-    params = params or VehicleParams()
+    params = as_params(params)
     K = stiffness_matrix(designs, params)
     m_inv_sqrt = 1.0 / np.sqrt(params.mass_diagonal)
     # M^-1/2 K M^-1/2 is symmetric and has the eigenvalues omega^2 of (K, M).
@@ -142,7 +142,7 @@ def state_space(
     forces u = [u_front, u_rear] [N] and road inputs w = [z_Rf, dz_Rf, z_Rr, dz_Rr].
     Returns (A (10, 10), B_u (10, 2), B_w (10, 4)).
     """
-    params = params or VehicleParams()
+    params = as_params(params)
     X = as_design_array(design, check_bounds=False)
     if X.shape[0] != 1:
         raise ValueError(f"state_space takes one design, got {X.shape[0]}")
@@ -161,6 +161,37 @@ def state_space(
     B_w = np.zeros((10, 4))
     B_w[5:, :] = M_inv @ road_to_force
     return A, B_u, B_w
+
+
+def equilibrium_state(
+    X: NDArray[np.float64],
+    params: VehicleParams,
+    z_front: float,
+    zd_front: float,
+    z_rear: float,
+    zd_rear: float,
+) -> NDArray[np.float64]:
+    """Initial Newmark states (15, n) [x, v, a]: at rest in static equilibrium on the road.
+
+    K z_0 = [0, 0, 0, k_tf z_Rf(0), k_tr z_Rr(0)] (gravity is out of eq. 9, so this is
+    the static offset from the road); at rest dz/dt = 0 and eq. (9) at t = 0 gives
+    M a_0 = F(0) - K z_0 = the tire damper forces c_t dz_R/dt only.
+    """
+    n = X.shape[0]
+    if z_front == z_rear:
+        # the whole car lifted rigidly: no spring is stretched (K e_rigid = tire terms)
+        x0 = np.tile(np.array([z_front, z_front, 0.0, z_front, z_front])[:, None], (1, n))
+    else:
+        K = stiffness_matrix(X, params)
+        rhs = np.zeros((n, N_DOF))
+        rhs[:, 3] = params.k_tf * z_front
+        rhs[:, 4] = params.k_tr * z_rear
+        x0 = np.linalg.solve(K, rhs[..., None])[..., 0].T
+    S0 = np.zeros((3 * N_DOF, n))
+    S0[0:N_DOF] = x0
+    S0[2 * N_DOF + 3] = params.c_tf * zd_front / params.m_tf
+    S0[2 * N_DOF + 4] = params.c_tr * zd_rear / params.m_tr
+    return S0
 
 
 def max_stable_dt(designs: ArrayLike, params: VehicleParams | None = None, samples_per_period: float = 10.0) -> float:

@@ -14,6 +14,15 @@ from typing import Final
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .util.validate import Range, positive, real
+
+STANDARD_GRAVITY: Final[float] = 9.80665  # [m/s^2] ISO 80000-3
+
+#: Plausible range of a driving speed, checked by every entry point that takes one.
+SPEED_RANGE: Final[Range] = Range(0.1, 100.0, "m/s", low_inclusive=True)
+#: Plausible range of a Newmark time step (the time-step check narrows it per model).
+DT_RANGE: Final[Range] = Range(1e-6, 0.1, "s", low_inclusive=True)
+
 #: Names of the six design variables of eq. (19), in order.
 DESIGN_NAMES: Final[tuple[str, ...]] = ("k_s", "c_s", "k_f", "c_f", "k_r", "c_r")
 #: Units of the design variables, in the same order.
@@ -66,14 +75,11 @@ class VehicleParams:
     a: float = 1.01  # [m] sprung-mass CG to front axle (NOTES item 1)
     b: float = 2.03  # [m] sprung-mass CG to rear axle
     r: float = 0.25  # [m] sprung-mass CG to seat, front side
-    g: float = 9.80665  # [m/s^2] gravity, used only for static loads
+    g: float = STANDARD_GRAVITY  # [m/s^2] gravity, used only for static loads
 
     def __post_init__(self) -> None:
         for name, value in self.__dict__.items():
-            if not np.isfinite(value) or value <= 0.0:
-                raise ValueError(
-                    f"VehicleParams.{name} must be a positive finite number, got {value!r}"
-                )
+            positive(f"VehicleParams.{name}", value)
 
     @property
     def wheelbase(self) -> float:
@@ -87,14 +93,46 @@ class VehicleParams:
 
     @property
     def static_wheel_loads(self) -> tuple[float, float]:
-        """Static (front, rear) tire loads [N] (see :func:`halfcar_env.metrics.static_wheel_loads`)."""
-        from .metrics import static_wheel_loads
-
+        """Static (front, rear) tire loads [N] (:func:`static_wheel_loads`)."""
         return static_wheel_loads(self.m_c, self.m_s, self.m_tf, self.m_tr, self.a, self.b, self.r, self.g)
 
     def with_changes(self, **changes: float) -> VehicleParams:
         """A copy with some fields replaced (the dataclass is frozen)."""
         return replace(self, **changes)
+
+
+def static_wheel_loads(m_c: float, m_s: float, m_tf: float, m_tr: float,
+                       a: float, b: float, r: float,
+                       g: float = STANDARD_GRAVITY) -> tuple[float, float]:
+    """Static tire loads ``(front, rear)`` [N] at equilibrium.
+
+    The body weight acts at the CG and the seat weight at ``r`` ahead of it
+    (towards the front axle, the side of ``z_s - r*theta``). Moments about
+    the rear axle give the front suspension load
+    ``g*(m_s*b + m_c*(b + r))/(a + b)``; the rear follows from vertical
+    balance. Each tire also carries its own wheel mass.
+    """
+    m_c_ = positive("m_c", m_c, "kg", allow_zero=True)
+    m_s_ = positive("m_s", m_s, "kg")
+    m_tf_ = positive("m_tf", m_tf, "kg", allow_zero=True)
+    m_tr_ = positive("m_tr", m_tr, "kg", allow_zero=True)
+    a_, b_, g_ = positive("a", a, "m"), positive("b", b, "m"), positive("g", g, "m/s^2")
+    # A seat outside the wheelbase could unload an axle: not a half-car we model.
+    r_ = real("r (-b <= r <= a)", r, Range(-b_, a_, "m", low_inclusive=True))
+    wheelbase = a_ + b_
+    front_susp = g_ * (m_s_ * b_ + m_c_ * (b_ + r_)) / wheelbase
+    rear_susp = g_ * (m_s_ * a_ + m_c_ * (a_ - r_)) / wheelbase
+    return front_susp + m_tf_ * g_, rear_susp + m_tr_ * g_
+
+
+
+def as_params(value: object, name: str = "params") -> VehicleParams:
+    """``value`` if it is a :class:`VehicleParams`, a default one for None; ValueError otherwise."""
+    if value is None:
+        return VehicleParams()
+    if not isinstance(value, VehicleParams):
+        raise ValueError(f"{name} must be a halfcar_env.VehicleParams or None, got {type(value).__name__}")
+    return value
 
 
 def as_design_array(designs: ArrayLike, *, check_bounds: bool = True) -> NDArray[np.float64]:

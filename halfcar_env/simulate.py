@@ -21,26 +21,24 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import newmark
+from .kernels import newmark
 from .metrics import EpisodeMetrics, episode_metrics, paper_objectives
-from .model import damping_matrix, mass_matrix, natural_frequencies, stiffness_matrix
-from .params import VehicleParams, as_design_array
+from .model import equilibrium_state, natural_frequencies
+from .params import DT_RANGE, SPEED_RANGE, VehicleParams, as_design_array, as_params
+from .util.validate import real
 from .road import Road, RoadInputs
 
 PAPER_SPEED = 24.4  # [m/s] section 4.3
 DEFAULT_DT = 1e-3  # [s] (NOTES item 8: resolves the ~70 Hz input and ~13 Hz wheel hop)
 
 
-def validate_run(speed: float, dt: float) -> None:
-    """Speed and dt must be positive finite numbers."""
-    if not (isinstance(speed, (int, float, np.floating)) and np.isfinite(speed) and speed > 0):
-        raise ValueError(f"speed must be a positive finite number [m/s], got {speed!r}")
-    if not (isinstance(dt, (int, float, np.floating)) and np.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt must be a positive finite time step [s], got {dt!r}")
+def validate_run(speed: float, dt: float) -> tuple[float, float]:
+    """Speed [m/s] and dt [s] inside their plausible ranges (params.SPEED_RANGE, DT_RANGE)."""
+    return real("speed", speed, SPEED_RANGE), real("dt", dt, DT_RANGE)
 
 
 def check_time_step(
-    X: NDArray[np.float64], road: Road, speed: float, dt: float, params: VehicleParams
+    X: NDArray[np.float64], band: tuple[float, float] | None, speed: float, dt: float, params: VehicleParams
 ) -> None:
     """Reject a dt that cannot resolve the model's highest mode or the road's band.
 
@@ -55,8 +53,7 @@ def check_time_step(
             f"dt = {dt:g} s is too coarse: the highest natural frequency of these designs is "
             f"{f_max:.1f} Hz and Newmark needs >= 10 steps per period, i.e. dt <= {dt_max:.3g} s"
         )
-    band = getattr(road, "band", None)
-    if band is not None:
+    if band is not None:  # a synthetic road's band [cycle/m] (None: a measured road)
         f_road = speed * band[1]
         if f_road >= 0.5 / dt:
             raise ValueError(
@@ -72,48 +69,11 @@ class Prepared:
 
     inputs: RoadInputs
     S0: NDArray[np.float64]  # (15, n) initial x, v, a per lane
-    coef: NDArray[np.float64]  # (18, n) packed K_hat^-1 and c_s, c_f, c_r per lane
+    coef: NDArray[np.float64]  # (N_COEF, n) packed K_hat^-1 and c_s, c_f, c_r per lane
     veh: NDArray[np.float64]
     nm: NDArray[np.float64]
     force_front: NDArray[np.float64]  # (n_steps,) k_tf z_Rf + c_tf dz_Rf, eq. (13)
     force_rear: NDArray[np.float64]
-
-
-def lane_coefficients(
-    X: NDArray[np.float64], params: VehicleParams, nm: NDArray[np.float64]
-) -> NDArray[np.float64]:
-    """Per-lane kernel coefficients (18, n): packed K_hat^-1 then c_s, c_f, c_r."""
-    K = stiffness_matrix(X, params)
-    C = damping_matrix(X, params)
-    kinv = newmark.effective_stiffness_inverse(K, C, mass_matrix(params), nm)
-    return np.ascontiguousarray(np.vstack([kinv, X[:, [1, 3, 5]].T]))
-
-
-def equilibrium_state(
-    X: NDArray[np.float64],
-    params: VehicleParams,
-    z_front: float,
-    zd_front: float,
-    z_rear: float,
-    zd_rear: float,
-) -> NDArray[np.float64]:
-    """Initial lanes (15, n): at rest in static equilibrium on the given road heights."""
-    n = X.shape[0]
-    if z_front == z_rear:
-        # the whole car lifted rigidly: no spring is stretched (K e_rigid = tire terms)
-        x0 = np.tile(np.array([z_front, z_front, 0.0, z_front, z_front])[:, None], (1, n))
-    else:
-        K = stiffness_matrix(X, params)
-        rhs = np.zeros((n, 5))
-        rhs[:, 3] = params.k_tf * z_front
-        rhs[:, 4] = params.k_tr * z_rear
-        x0 = np.linalg.solve(K, rhs[..., None])[..., 0].T
-    S0 = np.zeros((15, n))
-    S0[0:5] = x0
-    # M a0 = F(0) - C*0 - K x0 = tire damper forces only
-    S0[13] = params.c_tf * zd_front / params.m_tf
-    S0[14] = params.c_tr * zd_rear / params.m_tr
-    return S0
 
 
 def prepare(
@@ -127,12 +87,12 @@ def prepare(
     check_bounds: bool = True,
 ) -> tuple[NDArray[np.float64], Prepared]:
     """Validate everything and build the kernel's inputs."""
-    params = params or VehicleParams()
+    params = as_params(params)
     if not isinstance(road, Road):
         raise ValueError(f"road must be a halfcar_env.Road, got {type(road).__name__}")
-    validate_run(speed, dt)
+    speed, dt = validate_run(speed, dt)
     X = as_design_array(designs, check_bounds=check_bounds)
-    check_time_step(X, road, float(speed), float(dt), params)
+    check_time_step(X, road.band, float(speed), float(dt), params)
     nm = newmark.newmark_constants(float(dt), gamma, beta)
     inputs = road.sample(float(speed), float(dt), params.wheelbase)
     force_front = params.k_tf * inputs.z_front + params.c_tf * inputs.zd_front  # eq. (13)
@@ -143,7 +103,7 @@ def prepare(
     prep = Prepared(
         inputs=inputs,
         S0=S0,
-        coef=lane_coefficients(X, params, nm),
+        coef=newmark.lane_coefficients(X, params, nm),
         veh=newmark.vehicle_constants(params),
         nm=nm,
         force_front=force_front,
@@ -212,10 +172,8 @@ class SimulationResult:
     def metrics(self, travel_limit: float | None = None) -> EpisodeMetrics:
         """Working space, tire loads, lift-off and ISO 2631 Wk-weighted RMS (metrics.py)."""
         ri = self.road_inputs
-        return episode_metrics(
-            ri.t, self.z, self.zd, self.zdd, ri.z_front, ri.zd_front, ri.z_rear, ri.zd_rear,
-            self.params, travel_limit=travel_limit,
-        )
+        road = np.stack([ri.z_front, ri.zd_front, ri.z_rear, ri.zd_rear])
+        return episode_metrics(ri.t, self.z, self.zd, self.zdd, road, self.params, travel_limit=travel_limit)
 
     @cached_property
     def objectives(self) -> NDArray[np.float64]:
@@ -246,7 +204,7 @@ def simulate(
     states.flags.writeable = False
     return SimulationResult(
         design=X[0],
-        params=params or VehicleParams(),
+        params=as_params(params),
         road_inputs=prep.inputs,
         z=states[0:5],
         zd=states[5:10],

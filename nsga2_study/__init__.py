@@ -14,10 +14,10 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["EnvSettings", "HalfCarDesignProblem", "StudySettings", "main", "run_study"]
+__all__ = ["EnvSettings", "HalfCarDesignProblem", "RunOptions", "StudySettings", "main", "run_study"]
 
 _LAZY = {"EnvSettings": "problem", "HalfCarDesignProblem": "problem", "StudySettings": "problem",
-         "main": "run", "run_study": "run"}  # fmt: skip
+         "RunOptions": "run", "main": "run", "run_study": "run"}  # fmt: skip
 
 
 def __getattr__(name: str) -> Any:

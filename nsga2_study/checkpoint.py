@@ -9,7 +9,7 @@ client (see ``HalfCarDesignProblem.__getstate__``). Unpickling it and calling
 ``next()`` therefore continues *exactly* as the uninterrupted run would have: the
 same random draws, the same survivors, a byte-identical ``front.csv``.
 
-Files are replaced atomically (:func:`halfcar_env.io.atomic_write_bytes`: write a
+Files are replaced atomically (:func:`halfcar_env.util.io.atomic_write_bytes`: write a
 temporary file in the same directory, fsync, ``os.replace``), so a run killed at any
 moment - SIGKILL included - leaves either the previous or the new checkpoint.
 
@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from halfcar_env.io import atomic_write_bytes, atomic_write_text
+from halfcar_env.util.io import atomic_write_bytes, atomic_write_text
 
 from .problem import StudySettings
 

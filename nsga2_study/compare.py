@@ -104,11 +104,18 @@ def paper_comparison_markdown(
         r = paper_F[i] / paper_F_ours[i]
         out.append(f"| {k} | {r[0]:.3f} | {r[1]:.3f} | {r[2]:.3f} |")
 
-    # --- sanity check with the spectral oracle
     A = paper_X[:1]
+    out += _spectral_section(s, A, fA_paper_design, paper_F[0])
+    out += _unknowns_section(s, A, fA_paper_design, paper_F[0], np.asarray(ours["A"]["x"]))
+    return "\n".join(out)
+
+
+def _spectral_section(s: StudySettings, A: NDArray[np.float64], f_ours: NDArray[np.float64],
+                      f_paper: NDArray[np.float64]) -> list[str]:  # fmt: skip
+    """Sanity check of design A's time-domain objectives with the spectral oracle."""
     per_class = {c: hc.spectral_objectives(A, c, s.speed)[0] for c in dict.fromkeys(s.road_classes)}
     comb = _combined_spectral(A, s)[0]
-    out += [
+    out = [
         "",
         "## Sanity check: expected RMS from the frequency response",
         "",
@@ -122,13 +129,11 @@ def paper_comparison_markdown(
     for c, f in per_class.items():
         out.append(f"| class {c}, expected | {f[0]:.4f} | {f[1]:.5f} | {f[2]:.5f} |")
     out.append(f"| {'->'.join(s.road_classes)} composite, expected | {comb[0]:.4f} | {comb[1]:.5f} | {comb[2]:.5f} |")
-    out.append(f"| this study's road (one realisation) | {fA_paper_design[0]:.4f} | {fA_paper_design[1]:.5f} | "
-               f"{fA_paper_design[2]:.5f} |")  # fmt: skip
-    out.append(f"| paper, Table 3 | {paper_F[0, 0]:.4f} | {paper_F[0, 1]:.5f} | {paper_F[0, 2]:.5f} |")
+    out.append(f"| this study's road (one realisation) | {f_ours[0]:.4f} | {f_ours[1]:.5f} | {f_ours[2]:.5f} |")
+    out.append(f"| paper, Table 3 | {f_paper[0]:.4f} | {f_paper[1]:.5f} | {f_paper[2]:.5f} |")
     out += ["", "The time-domain value agrees with the expectation to within the scatter of one finite "
             "realisation; the paper's f1 lies far below even a pure class-A road.", ""]
-    out += _unknowns_section(s, A, fA_paper_design, paper_F[0], np.asarray(ours["A"]["x"]))
-    return "\n".join(out)
+    return out
 
 
 def _unknowns_section(

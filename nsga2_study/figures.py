@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 import halfcar_env as hc
-from halfcar_env.io import atomic_write
+from halfcar_env.util.io import atomic_write
 
 from .study import HV_REFERENCE
 

@@ -26,7 +26,11 @@ from numpy.typing import NDArray
 from pymoo.core.problem import Problem
 
 import halfcar_env as hc
-from halfcar_env.distributed import chunked_map
+from halfcar_env import ENV_ID
+from halfcar_env.params import DT_RANGE, SPEED_RANGE
+from halfcar_env.road.iso8608 import SEGMENT_RANGE, check_classes
+from halfcar_env.util.validate import integer, real, seed
+from halfcar_env.util.distributed import chunked_map
 
 if TYPE_CHECKING:  # pragma: no cover
     from distributed import Client
@@ -39,7 +43,6 @@ __all__ = [
     "evaluate_chunk",
 ]
 
-ENV_ID = "HalfCarRoad-v0"
 
 
 @dataclass(frozen=True)
@@ -76,27 +79,14 @@ class StudySettings:
     dt: float = 1e-3
 
     def __post_init__(self) -> None:
-        for name in ("pop_size", "generations", "seed", "road_seed"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
-                raise ValueError(f"{name} must be an integer, got {v!r}")
-        if self.pop_size < 4:
-            raise ValueError(f"pop_size must be >= 4 (NSGA-II needs parents to mate), got {self.pop_size}")
-        if self.generations < 1:
-            raise ValueError(f"generations must be >= 1, got {self.generations}")
-        if self.seed < 0 or self.road_seed < 0:
-            raise ValueError(f"seeds must be >= 0, got seed={self.seed}, road_seed={self.road_seed}")
-        for name in ("segment_length", "speed", "dt"):
-            v = float(getattr(self, name))
-            if not (np.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be a positive finite number, got {getattr(self, name)!r}")
-        letters = str(self.road_classes).upper()
-        if not letters or any(c not in hc.ROAD_CLASSES for c in letters):
-            raise ValueError(
-                f"road_classes must be ISO 8608 class letters ({''.join(hc.ROAD_CLASSES)}), "
-                f"got {self.road_classes!r}"
-            )
-        object.__setattr__(self, "road_classes", letters)
+        integer("pop_size (NSGA-II needs parents to mate)", self.pop_size, low=4)
+        integer("generations", self.generations, low=1)
+        seed("seed", self.seed, optional=False)
+        seed("road_seed", self.road_seed, optional=False)
+        real("segment_length", self.segment_length, SEGMENT_RANGE)
+        real("speed", self.speed, SPEED_RANGE)
+        real("dt", self.dt, DT_RANGE)
+        object.__setattr__(self, "road_classes", check_classes(self.road_classes))
 
     @property
     def env(self) -> EnvSettings:

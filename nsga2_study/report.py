@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 from pymoo.decomposition.asf import ASF
 
 import halfcar_env as hc
-from halfcar_env.io import atomic_write_text, write_csv
+from halfcar_env.util.io import atomic_write_text, write_csv
 
 from .problem import StudySettings, design_env
 from .study import CROSSOVER_PROB, HV_COLUMNS, HV_REFERENCE, MUTATION_PROB_VAR, StudyRun

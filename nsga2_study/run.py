@@ -12,14 +12,17 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import halfcar_env as hc
-from halfcar_env.distributed import DistributedError, dask_client, map_tasks, total_threads
-from halfcar_env.io import OutputDirectoryError, check_output_dir
+from halfcar_env.params import DT_RANGE, SPEED_RANGE
+from halfcar_env.road.iso8608 import SEGMENT_RANGE, check_classes
+from halfcar_env.util.validate import integer, real
+from halfcar_env.util.distributed import DistributedError, dask_client, map_tasks, total_threads
+from halfcar_env.util.io import OutputDirectoryError, check_output_dir
 
 from .checkpoint import (
     CHECKPOINT_NAME,
@@ -37,7 +40,7 @@ from .problem import StudySettings
 if TYPE_CHECKING:  # pragma: no cover
     from distributed import Client
 
-__all__ = ["QUICK", "Plan", "StudyExistsError", "build_parser", "execute", "main", "prepare", "run_study"]
+__all__ = ["QUICK", "Plan", "RunOptions", "StudyExistsError", "build_parser", "execute", "main", "prepare", "run_study"]
 
 #: The --quick profile (the README's default run): every output in a few seconds.
 QUICK = {"pop_size": 60, "generations": 60, "checkpoint_every": 10}
@@ -86,17 +89,24 @@ def prepare(settings: StudySettings, out: str | os.PathLike[str], *, resume: boo
     return Plan(settings, path, "fresh", overwrite=overwrite)
 
 
-def execute(
-    plan: Plan,
-    *,
-    client: Client | None = None,
-    n_chunks: int | None = None,
-    checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY,
-    quiet: bool = False,
-    figures: bool = True,
-    position: int | None = None,
-    hv_helper: bool | None = None,
-) -> dict[str, Any]:
+@dataclass(frozen=True)
+class RunOptions:
+    """How a study runs (what it computes is :class:`StudySettings`); the CLI's flags."""
+
+    seeds: tuple[int, ...] | None = None  # independent seeds, each in OUT/seed-<s>
+    resume: bool = False
+    overwrite: bool = False
+    checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY  # [generations]
+    workers: int | None = None  # a Dask LocalCluster of this many processes
+    scheduler: str | None = None  # or a running Dask scheduler's address
+    n_chunks: int | None = None  # population chunks per generation on Dask
+    quiet: bool = False  # no progress bar and no messages
+    figures: bool = True
+    hv_helper: bool | None = None  # archive hypervolume in a helper process (None: auto)
+
+
+def execute(plan: Plan, options: RunOptions = RunOptions(), *, client: Client | None = None,
+            position: int | None = None) -> dict[str, Any]:  # fmt: skip
     """Run (or finish) a prepared study and write its outputs; returns ``result.json``'s dict."""
     from .report import write_outputs
     from .study import StudyRun, run_generations
@@ -110,87 +120,64 @@ def execute(
 
             for name in (CHECKPOINT_NAME, *OUTPUT_NAMES, *FIGURE_NAMES):
                 (plan.out / name).unlink(missing_ok=True)
-        run = StudyRun.fresh(plan.settings, client, n_chunks, hv_helper)
+        run = StudyRun.fresh(plan.settings, client, options.n_chunks, options.hv_helper)
         write_study_file(plan.out / STUDY_NAME, plan.settings)
     else:
         state = load_checkpoint(ckpt)
         check_same_settings(state.settings, plan.settings, str(ckpt))  # the file may have changed since
-        run = StudyRun.resumed(plan.settings, state.algorithm, state.generation, client, n_chunks, hv_helper)
+        run = StudyRun.resumed(plan.settings, state.algorithm, state.generation, client, options.n_chunks,
+                               options.hv_helper)  # fmt: skip
 
     def checkpoint(r: StudyRun) -> None:
         save_checkpoint(ckpt, r.settings, r.algorithm, r.generation)
 
     bar = None
-    if not quiet and not run.finished:
+    if not options.quiet and not run.finished:
         from tqdm.auto import tqdm
 
         bar = tqdm(total=plan.settings.generations, initial=run.generation, unit="gen",
                    desc=f"NSGA-II seed {plan.settings.seed}", position=position, leave=True,
                    dynamic_ncols=True, mininterval=0.2, file=sys.stderr)  # fmt: skip
     try:
-        run_generations(run, checkpoint=checkpoint, checkpoint_every=checkpoint_every, progress=bar)
+        run_generations(run, checkpoint=checkpoint, checkpoint_every=options.checkpoint_every, progress=bar)
     finally:
         if bar is not None:
             bar.close()
-    return write_outputs(run, plan.out, figures=figures)
+    return write_outputs(run, plan.out, figures=options.figures)
 
 
-def _execute_task(job: tuple[Plan, int, bool, bool | None]) -> dict[str, Any]:
+def _execute_task(job: tuple[Plan, RunOptions]) -> dict[str, Any]:
     """One seed of --seeds on a Dask worker: in-process evaluation, no progress bar."""
-    plan, checkpoint_every, figures, hv_helper = job
-    return execute(plan, checkpoint_every=checkpoint_every, quiet=True, figures=figures, hv_helper=hv_helper)
+    plan, options = job
+    return execute(plan, replace(options, quiet=True, n_chunks=None))
 
 
-def run_study(
-    settings: StudySettings,
-    out: str | os.PathLike[str],
-    *,
-    seeds: Sequence[int] | None = None,
-    resume: bool = False,
-    overwrite: bool = False,
-    checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY,
-    workers: int | None = None,
-    scheduler: str | None = None,
-    n_chunks: int | None = None,
-    quiet: bool = False,
-    figures: bool = True,
-    hv_helper: bool | None = None,
-) -> list[dict[str, Any]]:
-    """The CLI's ``run`` as a function: one seed, or each of ``seeds`` in ``out/seed-<s>``.
+def run_study(settings: StudySettings, out: str | os.PathLike[str], options: RunOptions = RunOptions()
+              ) -> list[dict[str, Any]]:  # fmt: skip
+    """The CLI's ``run`` as a function: one seed, or each of ``options.seeds`` in ``out/seed-<s>``.
 
     With ``workers``/``scheduler`` a single seed sends each population to the cluster
     in chunks; several seeds run as one task each (every task evaluates in-process on
     its worker, so the output directory must be on a file system the workers share).
     """
+    seeds = options.seeds
     if seeds:
-        plans = [prepare(replace(settings, seed=s), Path(out) / f"seed-{s}", resume=resume, overwrite=overwrite)
-                 for s in seeds]  # fmt: skip
+        plans = [prepare(replace(settings, seed=s), Path(out) / f"seed-{s}", resume=options.resume,
+                         overwrite=options.overwrite) for s in seeds]  # fmt: skip
     else:
-        plans = [prepare(settings, out, resume=resume, overwrite=overwrite)]
+        plans = [prepare(settings, out, resume=options.resume, overwrite=options.overwrite)]
     for p in plans:
-        if not quiet and p.mode != "fresh":
+        if not options.quiet and p.mode != "fresh":
             print(f"resuming {p.out} at generation {p.start_generation} of {p.settings.generations}", file=sys.stderr)
-    with dask_client(workers, scheduler) as client:
-        if client is not None and not quiet:
+    with dask_client(options.workers, options.scheduler) as client:
+        if client is not None and not options.quiet:
             print(f"Dask: {total_threads(client)} worker thread(s) at {client.scheduler.address}", file=sys.stderr)
         if not seeds:
-            results = [execute(plans[0], client=client, n_chunks=n_chunks, checkpoint_every=checkpoint_every,
-                               quiet=quiet, figures=figures, hv_helper=hv_helper)]  # fmt: skip
+            results = [execute(plans[0], options, client=client)]
         elif client is None:
-            results = [execute(p, checkpoint_every=checkpoint_every, quiet=quiet, figures=figures, hv_helper=hv_helper)
-                       for p in plans]  # fmt: skip
+            results = [execute(p, options) for p in plans]
         else:
-            bar = None
-            if not quiet:
-                from tqdm.auto import tqdm
-
-                bar = tqdm(total=len(plans), unit="seed", desc="NSGA-II seeds on Dask", file=sys.stderr)
-            try:
-                results = map_tasks(_execute_task, [(p, checkpoint_every, figures, hv_helper) for p in plans], client=client,
-                                    on_result=lambda i, r: bar.update(1) if bar is not None else None)  # fmt: skip
-            finally:
-                if bar is not None:
-                    bar.close()
+            results = _seeds_on_dask(plans, options, client)
     if seeds:
         from .report import write_seeds_summary
 
@@ -198,53 +185,61 @@ def run_study(
     return results
 
 
+def _seeds_on_dask(plans: list[Plan], options: RunOptions, client: Client) -> list[dict[str, Any]]:
+    bar = None
+    if not options.quiet:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(plans), unit="seed", desc="NSGA-II seeds on Dask", file=sys.stderr)
+    try:
+        return map_tasks(_execute_task, [(p, options) for p in plans], client=client,
+                         on_result=lambda i, r: bar.update(1) if bar is not None else None)  # fmt: skip
+    finally:
+        if bar is not None:
+            bar.close()
+
+
 # ----------------------------------------------------------------------- CLI
 
 
-def _int_at_least(lo: int, what: str) -> Any:
-    def parse(text: str) -> int:
+def _arg(check: Callable[[Any], Any], kind: type = float) -> Callable[[str], Any]:
+    """An argparse type: parse the text as ``kind``, then apply the package's validator."""
+
+    def parse(text: str) -> Any:
         try:
-            v = int(text)
+            value = kind(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{what} must be an integer, got {text!r}") from None
-        if v < lo:
-            raise argparse.ArgumentTypeError(f"{what} must be >= {lo}, got {v}")
-        return v
+            what = "an integer" if kind is int else "a number"
+            raise argparse.ArgumentTypeError(f"must be {what}, got {text!r}") from None
+        try:
+            return check(value)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
 
     return parse
 
 
-def _positive_float(what: str) -> Any:
-    def parse(text: str) -> float:
-        try:
-            v = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{what} must be a number, got {text!r}") from None
-        if not (v > 0 and v < float("inf")):
-            raise argparse.ArgumentTypeError(f"{what} must be a positive finite number, got {text}")
-        return v
+def _int_option(flag: str, low: int) -> Callable[[str], int]:
+    parse = _arg(lambda v: integer(flag, v, low=low), int)
 
-    return parse
+    def named(text: str) -> int:
+        try:
+            return int(parse(text))
+        except argparse.ArgumentTypeError as exc:
+            msg = str(exc)
+            raise argparse.ArgumentTypeError(msg if msg.startswith(flag) else f"{flag} {msg}") from None
+
+    return named
 
 
 def _seed_list(text: str) -> list[int]:
-    parse = _int_at_least(0, "each seed")
     items = [t.strip() for t in text.split(",") if t.strip()]
     if not items:
         raise argparse.ArgumentTypeError(f"--seeds needs a comma-separated list of seeds, got {text!r}")
-    seeds = [parse(t) for t in items]
+    seeds = [_int_option("each seed", 0)(t) for t in items]
     if len(set(seeds)) != len(seeds):
         raise argparse.ArgumentTypeError(f"--seeds must not repeat a seed, got {text!r}")
     return seeds
-
-
-def _road_classes(text: str) -> str:
-    letters = text.strip().upper()
-    if not letters or any(c not in hc.ROAD_CLASSES for c in letters):
-        raise argparse.ArgumentTypeError(
-            f"road classes must be ISO 8608 letters among {''.join(hc.ROAD_CLASSES)}, e.g. ABC; got {text!r}"
-        )
-    return letters
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -257,14 +252,14 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("run", help="run (or resume) a study and write front, hypervolume, figures and report",
                        description="Run the three-objective NSGA-II study. Paper defaults: 200 x 3000.")  # fmt: skip
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
-    p.add_argument("--pop-size", type=_int_at_least(4, "--pop-size"), metavar="N",
+    p.add_argument("--pop-size", type=_int_option("--pop-size", 4), metavar="N",
                    help="population size (default 200; --quick: 60)")
-    p.add_argument("--generations", type=_int_at_least(1, "--generations"), metavar="G",
+    p.add_argument("--generations", type=_int_option("--generations", 1), metavar="G",
                    help="generations (default 3000; --quick: 60)")
     seeds = p.add_mutually_exclusive_group()
     # default None, not 1: argparse's conflict check compares with the default by
     # identity, so an explicit "--seed 1" would otherwise slip past --seeds
-    seeds.add_argument("--seed", type=_int_at_least(0, "--seed"), default=None, help="NSGA-II seed (default 1)")
+    seeds.add_argument("--seed", type=_int_option("--seed", 0), default=None, help="NSGA-II seed (default 1)")
     seeds.add_argument("--seeds", type=_seed_list, metavar="S1,S2,...",
                        help="independent seeds, each in DIR/seed-S; summary with a 95%% CI of the hypervolume")
     p.add_argument("--quick", action="store_true",
@@ -272,21 +267,25 @@ def build_parser() -> argparse.ArgumentParser:
     again = p.add_mutually_exclusive_group()
     again.add_argument("--resume", action="store_true", help="continue the study in DIR from its checkpoint")
     again.add_argument("--overwrite", action="store_true", help="replace a study already in DIR")
-    p.add_argument("--checkpoint-every", type=_int_at_least(1, "--checkpoint-every"), metavar="K",
+    p.add_argument("--checkpoint-every", type=_int_option("--checkpoint-every", 1), metavar="K",
                    help=f"checkpoint every K generations (default {DEFAULT_CHECKPOINT_EVERY}; --quick: 10)")
     where = p.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=_int_at_least(1, "--workers"), metavar="N",
+    where.add_argument("--workers", type=_int_option("--workers", 1), metavar="N",
                        help="start a Dask LocalCluster with N worker processes")
     where.add_argument("--scheduler", metavar="ADDRESS", help="join a running Dask scheduler, e.g. tcp://host:8786")
-    p.add_argument("--chunks", type=_int_at_least(1, "--chunks"), metavar="N",
+    p.add_argument("--chunks", type=_int_option("--chunks", 1), metavar="N",
                    help="population chunks per generation on Dask (default: one per worker thread)")
-    p.add_argument("--road-classes", type=_road_classes, default="ABC", metavar="LETTERS",
+    p.add_argument("--road-classes", type=_arg(lambda v: check_classes(v, "--road-classes"), str), default="ABC",
+                   metavar="LETTERS",
                    help="ISO 8608 classes of the road segments, in order (default ABC)")
-    p.add_argument("--segment-length", type=_positive_float("--segment-length"), default=100.0, metavar="M",
+    p.add_argument("--segment-length", type=_arg(lambda v: real("--segment-length", v, SEGMENT_RANGE)), default=100.0,
+                   metavar="M",
                    help="length of each road segment [m] (default 100; NOTES item 5)")
-    p.add_argument("--road-seed", type=_int_at_least(0, "--road-seed"), default=0, help="road realisation (default 0)")
-    p.add_argument("--speed", type=_positive_float("--speed"), default=hc.PAPER_SPEED, help="speed [m/s] (default 24.4)")
-    p.add_argument("--dt", type=_positive_float("--dt"), default=1e-3, help="time step [s] (default 0.001)")
+    p.add_argument("--road-seed", type=_int_option("--road-seed", 0), default=0, help="road realisation (default 0)")
+    p.add_argument("--speed", type=_arg(lambda v: real("--speed", v, SPEED_RANGE)), default=hc.PAPER_SPEED,
+                   help=f"speed [m/s] (default 24.4; {SPEED_RANGE.describe()})")
+    p.add_argument("--dt", type=_arg(lambda v: real("--dt", v, DT_RANGE)), default=1e-3,
+                   help=f"time step [s] (default 0.001; {DT_RANGE.describe()})")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--hv-helper", choices=("auto", "on", "off"), default="auto",
                    help="archive hypervolume in a helper process: auto = from 500 generations (default)")
@@ -315,11 +314,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         settings = StudySettings(**settings_kw)
         _check_time_step(settings)
-        results = run_study(
-            settings, args.out, seeds=args.seeds, resume=args.resume, overwrite=args.overwrite,
+        options = RunOptions(
+            seeds=tuple(args.seeds) if args.seeds else None, resume=args.resume, overwrite=args.overwrite,
             checkpoint_every=every, workers=args.workers, scheduler=args.scheduler, n_chunks=args.chunks,
             quiet=args.quiet, figures=not args.no_figures, hv_helper={"auto": None, "on": True, "off": False}[args.hv_helper],
         )  # fmt: skip
+        results = run_study(settings, args.out, options)
     except KeyboardInterrupt:
         print("nsga2_study: interrupted; continue with the same command plus --resume", file=sys.stderr)
         return 130
@@ -344,4 +344,4 @@ def _check_time_step(settings: StudySettings) -> None:
     from halfcar_env.simulate import check_time_step
 
     road = hc.Road.iso8608(settings.road_classes, settings.segment_length, seed=settings.road_seed)
-    check_time_step(hc.DESIGN_UPPER[None, :].copy(), road, settings.speed, settings.dt, hc.VehicleParams())
+    check_time_step(hc.DESIGN_UPPER[None, :].copy(), road.band, settings.speed, settings.dt, hc.VehicleParams())

@@ -7,10 +7,13 @@ import pytest
 from reference import dense_newmark
 
 import halfcar_env as hc
-from halfcar_env import control as C
-from halfcar_env import lanes as L
-from halfcar_env import newmark
-from halfcar_env.env import EnvConfig
+from halfcar_env.envs.config import EnvConfig
+from halfcar_env.envs.observations import observation_layout
+from halfcar_env.envs.rewards import reward_terms
+from halfcar_env.kernels import backend as L
+from halfcar_env.kernels import interval, newmark
+from halfcar_env.kernels import layout as C
+from halfcar_env.kernels.actuators import woodbury
 
 P = hc.VehicleParams()
 X = np.asarray(hc.DEFAULT_DESIGN)
@@ -80,17 +83,17 @@ def test_sample_road_matches_road_sample(speed: float) -> None:
     for road in (short_road(1), hc.Road.from_samples([0.0, 0.7, 1.1, 3.0, 9.5, 12.0], [0, 0.01, -0.02, 0.0, 0.03, 0.01])):
         ri = road.sample(speed, DT, P.wheelbase)
         ref = np.stack([ri.z_front, ri.zd_front, ri.z_rear, ri.zd_rear], axis=1)
-        got = L.sample_road(road, speed, DT, P.wheelbase, out=np.empty((ref.shape[0] + 5, 4)))
+        got = road.sample_table(speed, DT, P.wheelbase, out=np.empty((ref.shape[0] + 5, 4)))
         assert got.shape == ref.shape
         np.testing.assert_allclose(got, ref, rtol=0, atol=1e-15)
-        f32 = L.sample_road(road, speed, DT, P.wheelbase)
+        f32 = road.sample_table(speed, DT, P.wheelbase, dtype=np.float32)
         assert f32.dtype == np.float32
         np.testing.assert_allclose(f32, ref, rtol=1e-6, atol=1e-9)
 
 
 def test_sample_road_rejects_small_buffer() -> None:
     with pytest.raises(ValueError, match="out must have shape"):
-        L.sample_road(short_road(), SPEED, DT, P.wheelbase, out=np.empty((10, 4)))
+        short_road().sample_table(SPEED, DT, P.wheelbase, out=np.empty((10, 4)))
 
 
 # ---------------------------------------------------------------------- dynamics
@@ -100,7 +103,7 @@ def test_zero_action_matches_simulate() -> None:
     """Passive car: the control driver and the population kernel agree (float32 road)."""
     road = short_road()
     b, cfg = make_batch(1, road)
-    n_steps = (b.lanes[0, C.L_NLEN] - 1) // cfg.n_sub
+    n_steps = (b.lanes[0, C.LANE_NLEN] - 1) // cfg.n_sub
     _, outs = rollout(b, np.zeros((n_steps, 1, 2)))
     sim = hc.simulate(X, road)
     ref = np.concatenate([sim.z, sim.zd]).T[cfg.n_sub :: cfg.n_sub][:n_steps]
@@ -153,15 +156,15 @@ def test_woodbury_inverse_matches_numpy() -> None:
     nm = newmark.newmark_constants(DT)
     for lane in range(3):
         c_f, c_r = rng.uniform(cfg.c_min, cfg.c_max, 2)
-        blk = b.blocks[0].reshape(C.CROWS, C.LANES)
-        blk[newmark.ROW_DAMP + 1, lane], blk[newmark.ROW_DAMP + 2, lane] = c_f, c_r
-        C._woodbury(b.blocks[0], lane, P.a, P.b, nm[1])
+        blk = b.blocks[0].reshape(C.CONTROL_ROWS, C.LANES)
+        blk[C.ROW_DAMP + 1, lane], blk[C.ROW_DAMP + 2, lane] = c_f, c_r
+        woodbury(b.blocks[0], lane, P.a, P.b, nm[1])
         Xs = X.copy()
         Xs[3], Xs[5] = c_f, c_r
         K_hat = hc.stiffness_matrix(Xs, P)[0] + nm[1] * hc.damping_matrix(Xs, P)[0] + nm[0] * hc.mass_matrix(P)
         ref = np.linalg.inv(K_hat)
-        packed = blk[newmark.ROW_KINV : newmark.ROW_KINV + 15, lane]
-        np.testing.assert_allclose(packed, [ref[i, j] for i, j in newmark._UPPER], rtol=1e-10, atol=1e-18)
+        packed = blk[C.ROW_KINV : C.ROW_KINV + 15, lane]
+        np.testing.assert_allclose(packed, [ref[i, j] for i, j in C.KINV_PACKING], rtol=1e-10, atol=1e-18)
 
 
 def test_actuator_lag_first_order() -> None:
@@ -194,10 +197,12 @@ def test_reward_terms_match_reference_function() -> None:
     _, outs = rollout(b, np.random.default_rng(1).uniform(-1, 1, (6, 2, 2)))
     for out, vec in zip(outs.out, outs.vec):  # lag 0: the force, so the effort, is constant
         eff = 0.5 * (vec[:, C.VEC["force"]] ** 2).sum(axis=1)
-        terms = C.reward_terms(out[5], out[6], out[7], eff, cfg.reward_weights, cfg.max_force)
-        np.testing.assert_allclose(out[1:5].T, terms, rtol=1e-12)
-        np.testing.assert_allclose(out[0], terms.sum(axis=1), rtol=1e-12)
-        np.testing.assert_array_equal(vec[:, C.VEC["reward_vector"]], -out[5:8].T)
+        means = out[C.OUT_MEAN_ACC2], out[C.OUT_MEAN_TIRE_FRONT2], out[C.OUT_MEAN_TIRE_REAR2]
+        terms = reward_terms(*means, eff, cfg.reward_weights, cfg.max_force)
+        r = C.OUT_REWARD_TERMS
+        np.testing.assert_allclose(out[r:r + 4].T, terms, rtol=1e-12)
+        np.testing.assert_allclose(out[C.OUT_REWARD], terms.sum(axis=1), rtol=1e-12)
+        np.testing.assert_array_equal(vec[:, C.VEC["reward_vector"]], -np.stack(means, axis=1))
 
 
 def test_travel_limit_and_liftoff_counts_match_recount() -> None:
@@ -231,7 +236,7 @@ def test_terminate_flag_only_when_enabled() -> None:
 
 def test_truncation_and_time() -> None:
     b, cfg = make_batch(1)
-    n = int(b.lanes[0, C.L_NLEN])
+    n = int(b.lanes[0, C.LANE_NLEN])
     n_int = (n - 1) // cfg.n_sub
     _, outs = rollout(b, np.zeros((n_int, 1, 2)))
     trunc = outs.lane("truncated")[:]
@@ -269,7 +274,7 @@ def test_sensor_observation_from_state() -> None:
         v[1] - a * v[2] - v[3], v[1] + b * v[2] - v[4],
         v[1] - a * v[2], v[1] + b * v[2], acc[3], acc[4],
     ])  # fmt: skip
-    _, scales = C.observation_layout("sensors", 0)
+    _, scales = observation_layout("sensors", 0)
     np.testing.assert_allclose(obs_s[-1, 0], (phys / scales).astype(np.float32), rtol=1e-6, atol=1e-7)
     np.testing.assert_allclose(outs.lane("state")[-1], states[:10], rtol=0, atol=0)
 
@@ -318,7 +323,7 @@ def test_lanes_are_independent_and_builds_bit_identical(actuator: str) -> None:
     results = {}
     for build in ("serial", "parallel"):
         b = batch(n, list(range(n)))
-        fn = C._interval_serial if build == "serial" else C._interval_parallel
+        fn = interval.interval_serial if build == "serial" else interval.interval_parallel
         obs_all, out_all, vec_all = [], [], []
         for a in acts:
             obs = np.empty((n, b.obs_dim), np.float32)

@@ -72,11 +72,11 @@ def test_lqr_weights_reject_bad_values() -> None:
 
 
 def test_semi_active_realises_feasible_forces_only() -> None:
-    ctx = ControlContext(actuator="semi_active", c_min=500.0, c_max=8000.0)
+    ctx = ControlContext.from_options(actuator="semi_active", c_min=500.0, c_max=8000.0)
     rate = np.array([0.1, 0.1])
     # desired -300 N on an extending damper: c = 3000 (feasible); +300 N: infeasible -> c_min
     a = semi_active_action(np.array([-300.0, 300.0]), rate, ctx)
-    c = ctx.c_min + (a.astype(np.float64) + 1.0) / 2.0 * (ctx.c_max - ctx.c_min)
+    c = ctx.config.c_min + (a.astype(np.float64) + 1.0) / 2.0 * (ctx.config.c_max - ctx.config.c_min)
     np.testing.assert_allclose(c, [3000.0, 500.0], rtol=1e-5)
     # on-off: c_max when feasible; clipped continuous never exceeds c_max
     np.testing.assert_allclose(semi_active_action(np.array([-1.0, 1.0]), rate, ctx, "onoff"), [1.0, -1.0])
@@ -94,11 +94,11 @@ def test_skyhook_and_groundhook_signs() -> None:
 
 
 def test_passive_semi_active_holds_design_damping() -> None:
-    ctx = ControlContext(actuator="semi_active")
+    ctx = ControlContext.from_options(actuator="semi_active")
     p = Passive()
     p.reset(ctx)
     a = p.act(np.zeros(11, np.float32), {})
-    c = ctx.c_min + (a.astype(np.float64) + 1.0) / 2.0 * (ctx.c_max - ctx.c_min)
+    c = ctx.config.c_min + (a.astype(np.float64) + 1.0) / 2.0 * (ctx.config.c_max - ctx.config.c_min)
     np.testing.assert_allclose(c, [hc.DEFAULT_DESIGN[3], hc.DEFAULT_DESIGN[5]], rtol=1e-5)
 
 
@@ -135,7 +135,7 @@ def test_sensor_measurements_match_the_state() -> None:
         obs, _, _, _, info = env.step(np.array([0.3, -0.2], np.float32))
     m = measure(obs, info, ctx)
     s = np.asarray(info["state"])
-    p = ctx.params
+    p = ctx.config.params
     vb = np.array([s[6] - p.a * s[7], s[6] + p.b * s[7]])
     np.testing.assert_allclose(m.body_velocity, vb, rtol=1e-4, atol=1e-6)
     np.testing.assert_allclose(m.wheel_velocity, s[[8, 9]], rtol=1e-4, atol=1e-5)
@@ -149,9 +149,9 @@ def test_context_reads_the_env() -> None:
                    speed=15.0, control_dt=0.005)  # fmt: skip
     env.reset(seed=0)
     ctx = ControlContext.from_env(env)
-    assert (ctx.actuator, ctx.observation, ctx.c_max, ctx.speed, ctx.control_dt) == (
+    assert (ctx.config.actuator, ctx.config.observation, ctx.config.c_max, ctx.speed, ctx.config.control_dt) == (
         "semi_active", "full_state", 6000.0, 15.0, 0.005)
-    np.testing.assert_allclose(ctx.passive_design, hc.DEFAULT_DESIGN)
+    np.testing.assert_allclose(ctx.config.passive_design, hc.DEFAULT_DESIGN)
     env.close()
 
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import halfcar_env as hc
-from halfcar_env.distributed import DistributedError, chunk_bounds, chunked_map, dask_client, map_tasks, total_threads
+from halfcar_env.util.distributed import DistributedError, chunk_bounds, chunked_map, dask_client, map_tasks, total_threads
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -46,7 +46,7 @@ def test_chunk_bounds_rejects_nonsense() -> None:
 def test_in_process_default_imports_no_dask() -> None:
     code = (
         "import sys, numpy as np\n"
-        "from halfcar_env.distributed import chunked_map, map_tasks, dask_client\n"
+        "from halfcar_env.util.distributed import chunked_map, map_tasks, dask_client\n"
         "with dask_client() as c: assert c is None\n"
         "assert chunked_map(np.square, np.arange(4.0)).tolist() == [0, 1, 4, 9]\n"
         "assert map_tasks(abs, [-1, 2]) == [1, 2]\n"

@@ -15,8 +15,8 @@ import pytest
 from gymnasium.utils.env_checker import check_env as gym_check_env
 
 import halfcar_env as hc
-from halfcar_env import control
-from halfcar_env.env import HalfCarRoadEnv
+from halfcar_env.envs.single import HalfCarRoadEnv
+from halfcar_env.kernels.layout import SENSOR_NAMES
 
 ROOT = Path(__file__).resolve().parents[1]
 SHORT = {"road_classes": "AB", "segment_length": 10.0}  # 20 m: 81 steps at 24.4 m/s
@@ -78,8 +78,8 @@ def test_registration_and_make_without_import() -> None:
     assert res.returncode == 0, res.stderr
     assert res.stdout.strip() == "HalfCarRoadEnv"
     spec = gym.spec("HalfCarRoad-v0")
-    assert spec.entry_point == "halfcar_env.env:HalfCarRoadEnv"
-    assert spec.vector_entry_point == "halfcar_env.vector_env:HalfCarRoadVectorEnv"
+    assert spec.entry_point == "halfcar_env.envs.single:HalfCarRoadEnv"
+    assert spec.vector_entry_point == "halfcar_env.envs.vector:HalfCarRoadVectorEnv"
     assert spec.max_episode_steps is None
     with warnings.catch_warnings():
         warnings.simplefilter("error")
@@ -245,20 +245,20 @@ def test_python_list_and_float64_actions() -> None:
         ({"actuator": "magnetic"}, "actuator must be one of 'active', 'semi_active'"),
         ({"observation": "pixels"}, "observation must be one of"),
         ({"control_dt": 0.0105}, "integer multiple"),
-        ({"dt": -1e-3}, "dt must be a finite number > 0"),
-        ({"max_force": 0.0}, "max_force must be a finite number > 0"),
+        ({"dt": -1e-3}, r"dt must be a finite number in \[1e-06, 0.1\] s"),
+        ({"max_force": 0.0}, r"max_force must be a finite number in \(0, 100000\] N"),
         ({"c_min": 900.0, "c_max": 800.0}, "c_max .* must be greater than c_min"),
-        ({"actuator_lag": -0.1}, "actuator_lag must be a finite number >= 0"),
-        ({"actuator_delay": 1.5}, "actuator_delay must be an int >= 0"),
-        ({"preview_points": 0}, "preview_points must be an int >= 1"),
+        ({"actuator_lag": -0.1}, r"actuator_lag must be a finite number in \[0, 10\] s"),
+        ({"actuator_delay": 1.5}, "actuator_delay must be an int >= 0 and <= 1000"),
+        ({"preview_points": 0}, "preview_points must be an int >= 1 and <= 1000"),
         ({"passive_design": [1.0, 2.0]}, "passive_design"),
         ({"road_classes": "AZ"}, "road_classes must be a non-empty string"),
         ({"segment_length": [10.0]}, "segment_length has 1 entries"),
-        ({"speed": float("nan")}, "speed must be a finite number > 0"),
-        ({"speed": 400.0}, "dt/speed"),
+        ({"speed": float("nan")}, r"speed must be a finite number in \[0.1, 100\] m/s"),
+        ({"speed": 60.0, "dt": 0.005}, "dt/speed"),
         ({"road_seed": -1}, "road_seed must be None or an int"),
         ({"reward_weights": {"comfort": 1.0}}, "unknown reward_weights key"),
-        ({"reward_weights": {"seat_acc": -1.0}}, "must be a finite number >= 0"),
+        ({"reward_weights": {"seat_acc": -1.0}}, r"must be a finite number in \[0, 1e\+06\]"),
         ({"travel_limit": 0.0}, "travel_limit must be"),
         ({"terminate_on_limit": "yes"}, "terminate_on_limit must be True or False"),
         ({"params": {"m_s": 1.0}}, "params must be a halfcar_env.VehicleParams"),
@@ -416,7 +416,7 @@ def test_env_class_docstring_documents_every_entry() -> None:
     for section in ("## Description", "## Action Space", "## Observation Space", "## Rewards", "## Episode End",
                     "## Arguments", "## Version History"):  # fmt: skip
         assert section in doc
-    for name in control.SENSOR_NAMES:
+    for name in SENSOR_NAMES:
         assert f"| {name} |" in doc
     for kw in ("mode", "actuator", "observation", "preview_distance", "control_dt", "max_force", "actuator_lag",
                "actuator_delay", "passive_design", "road_classes", "segment_length", "road_seed", "vary_road",

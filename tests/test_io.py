@@ -1,4 +1,4 @@
-"""Atomic writes and CSV formatting (halfcar_env.io)."""
+"""Atomic writes and CSV formatting (halfcar_env.util.io)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from halfcar_env.io import OutputDirectoryError, atomic_write, check_output_dir, format_value, read_csv, write_csv
+from halfcar_env.util.io import OutputDirectoryError, atomic_write, check_output_dir, format_value, read_csv, write_csv
 
 
 def test_failed_write_leaves_target_and_no_temp_file(tmp_path: Path) -> None:

@@ -127,9 +127,9 @@ MALFORMED = {
     "yaml": ("suite: x\nversion: 1\nscenarios: [\n", "not valid YAML"),
     "missing": ("suite: x\nversion: 1\nseeds: {public: [0]}\n", "missing required key 'scenarios'"),
     "class": ("suite: x\nversion: 1\nscenarios: [{name: a, road_classes: Z, speed: 20, segment_length: 10}]\n"
-              "seeds: {public: [0]}\n", "ISO 8608 letters"),
+              "seeds: {public: [0]}\n", "road_classes must be a non-empty string of ISO 8608 classes"),
     "speed": ("suite: x\nversion: 1\nscenarios: [{name: a, road_classes: C, speed: -3, segment_length: 10}]\n"
-              "seeds: {public: [0]}\n", "speed [m/s] must be > 0"),
+              "seeds: {public: [0]}\n", "speed must be a finite number in [0.1, 100] m/s"),
     "key": ("suite: x\nversion: 1\nscenarios: [{name: a, road_classes: C, speed: 3, segment_length: 10, wheels: 3}]\n"
             "seeds: {public: [0]}\n", "unknown key"),
     "seeds": ("suite: x\nversion: 1\nscenarios: [{name: a, road_classes: C, speed: 3, segment_length: 10}]\n"

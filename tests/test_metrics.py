@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import pytest
 import scipy.signal
 
+from halfcar_env.params import VehicleParams
 from halfcar_env.metrics import (
     EpisodeMetrics,
     dynamic_tire_force,
@@ -44,24 +43,6 @@ WK_TABLE_3 = {
     40.0: 314, 50.0: 246, 63.0: 186, 80.0: 132, 100.0: 88.7, 125.0: 54.0,
     160.0: 28.5, 200.0: 15.2, 250.0: 7.90, 315.0: 3.98, 400.0: 1.95,
 }
-
-
-@dataclass(frozen=True)
-class FakeVehicleParams:
-    """Stand-in for the colleague's VehicleParams (same attribute names)."""
-
-    m_c: float = 132.0
-    m_s: float = 2040.0
-    I_s: float = 4630.0
-    m_tf: float = 44.0
-    m_tr: float = 44.0
-    k_tf: float = 262700.0
-    k_tr: float = 262700.0
-    c_tf: float = 876.0
-    c_tr: float = 876.0
-    a: float = 1.01
-    b: float = 2.03
-    r: float = 0.25
 
 
 # ------------------------------------------------------------------ rms
@@ -271,14 +252,12 @@ def _episode(n_t: int = 4000, dt: float = 1e-3) -> dict[str, np.ndarray]:
     z[1] = 0.03 * np.sin(2 * np.pi * 1.0 * t)          # body bounce
     z[3] = 0.07 * np.sin(2 * np.pi * 2.0 * t)          # front wheel, big
     z[4] = 0.01 * np.sin(2 * np.pi * 2.0 * t)          # rear wheel
-    zero = np.zeros(n_t)
-    return dict(t=t, z=z, zd=zd, zdd=zdd, z_road_f=zero, zd_road_f=zero,
-                z_road_r=zero, zd_road_r=zero)
+    return dict(t=t, z=z, zd=zd, zdd=zdd, road=np.zeros((4, n_t)))
 
 
 def test_episode_metrics_values() -> None:
     ep = _episode()
-    m = episode_metrics(**ep, params=FakeVehicleParams(), travel_limit=0.05)
+    m = episode_metrics(**ep, params=VehicleParams(), travel_limit=0.05)
     assert isinstance(m, EpisodeMetrics)
     assert m.seat_acc_rms == pytest.approx(1.5 / np.sqrt(2), rel=1e-9)
     assert m.seat_acc_wk_rms == pytest.approx(float(wk_weighted_rms(ep["zdd"][0], 1000.0)))
@@ -300,51 +279,48 @@ def test_episode_metrics_values() -> None:
     assert set(m.as_dict()) >= {"seat_acc_rms", "tire_liftoff_count"}
 
 
-def test_episode_metrics_keywords_and_no_limit() -> None:
+def test_episode_metrics_params_and_no_limit() -> None:
     ep = _episode(n_t=600)
-    m_obj = episode_metrics(**ep, params=FakeVehicleParams())
-    m_kw = episode_metrics(**ep, **PAPER)
+    m_obj = episode_metrics(**ep, params=VehicleParams())
+    m_kw = episode_metrics(**ep, params=VehicleParams(**PAPER))
     assert m_obj == m_kw
     assert m_kw.travel_limit_hits == 0
-    # keyword overrides the object: a stiffer tire raises the load ratio
-    m_stiff = episode_metrics(**ep, params=FakeVehicleParams(), k_tf=2 * 262700.0)
+    # the params decide: a stiffer tire raises the load ratio
+    m_stiff = episode_metrics(**ep, params=VehicleParams().with_changes(k_tf=2 * 262700.0))
     assert m_stiff.dynamic_tire_load_ratio_front == pytest.approx(
         2 * m_obj.dynamic_tire_load_ratio_front)
 
 
 def test_episode_metrics_gravity_from_params() -> None:
-    @dataclass(frozen=True)
-    class WithG(FakeVehicleParams):
-        g: float = 2 * G
-
     ep = _episode(n_t=600)
-    base = episode_metrics(**ep, params=FakeVehicleParams())
-    heavy = episode_metrics(**ep, params=WithG())
+    base = episode_metrics(**ep, params=VehicleParams())
+    heavy = episode_metrics(**ep, params=VehicleParams(g=2 * G))
     # doubling g doubles the static loads, halving the dynamic load ratio
     assert heavy.dynamic_tire_load_ratio_front == pytest.approx(
         base.dynamic_tire_load_ratio_front / 2)
-    assert episode_metrics(**ep, params=WithG(), g=G) == base   # keyword wins
+    assert episode_metrics(**ep, params=VehicleParams(g=G)) == base
 
 
 def test_episode_metrics_bad_inputs() -> None:
     ep = _episode(n_t=600)
-    with pytest.raises(ValueError, match="missing: .*k_tr"):
-        episode_metrics(**ep, **{k: v for k, v in PAPER.items() if k != "k_tr"})
+    P = VehicleParams()
+    with pytest.raises(ValueError, match="params must be a halfcar_env.VehicleParams"):
+        episode_metrics(**ep, params=dict(PAPER))  # type: ignore[arg-type]
     bad = dict(ep, z=ep["z"][:4])
     with pytest.raises(ValueError, match=r"z must have shape \(5, n_t\)"):
-        episode_metrics(**bad, **PAPER)
-    bad = dict(ep, z_road_f=ep["z_road_f"][:-1])
+        episode_metrics(**bad, params=P)
+    bad = dict(ep, road=ep["road"][:, :-1])
     with pytest.raises(ValueError, match="z_road_f"):
-        episode_metrics(**bad, **PAPER)
+        episode_metrics(**bad, params=P)
     zdd = ep["zdd"].copy()
     zdd[0, 10] = np.nan
     with pytest.raises(ValueError, match="zdd.*NaN"):
-        episode_metrics(**dict(ep, zdd=zdd), **PAPER)
+        episode_metrics(**dict(ep, zdd=zdd), params=P)
     t = ep["t"].copy()
     t[5] += 3e-4
     with pytest.raises(ValueError, match="uniformly"):
-        episode_metrics(**dict(ep, t=t), **PAPER)
+        episode_metrics(**dict(ep, t=t), params=P)
     with pytest.raises(ValueError, match="fs"):
-        episode_metrics(**_episode(n_t=600, dt=0.01), **PAPER)
+        episode_metrics(**_episode(n_t=600, dt=0.01), params=P)
     with pytest.raises(ValueError, match="travel_limit"):
-        episode_metrics(**ep, **PAPER, travel_limit=-0.1)
+        episode_metrics(**ep, params=P, travel_limit=-0.1)

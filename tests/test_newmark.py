@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import halfcar_env as hc
-from halfcar_env import newmark
+from halfcar_env.kernels import newmark
 from reference import dense_newmark
 
 P = hc.VehicleParams()

@@ -447,7 +447,9 @@ def test_evaluate_and_array_lengths():
     y, s = road.evaluate(x)
     assert np.array_equal(y, road.height(x)) and np.array_equal(s, road.slope(x))
     with pytest.raises(ValueError, match="increase dt"):
-        road.sample(1.0, 1e-9, 3.0)  # would allocate ~5e10 samples
+        road.sample(1.0, 1e-6, 3.0)  # would allocate ~5e7 samples
+    with pytest.raises(ValueError, match=r"dt must be a finite number in \[1e-06, 0.1\] s"):
+        road.sample(1.0, 1e-9, 3.0)  # outside the plausible range: refused before any size estimate
 
 
 def test_evaluate_order_independent_and_sample_table_matches_sample() -> None:
@@ -472,6 +474,8 @@ def test_too_short_segment_and_too_many_samples_are_value_errors() -> None:
         Road.iso8608("AB", segment_length=[100.0, 1e-6], seed=0)
     road = Road.iso8608("A", segment_length=100.0, seed=0)
     with pytest.raises(ValueError, match="more than the limit"):
-        road.n_samples(1e-6, 1e-3)
+        road.n_samples(0.1, 1e-5)
     with pytest.raises(ValueError, match="more than the limit"):
-        road.sample(1e-6, 1e-3, 3.04)
+        road.sample(0.1, 1e-5, 3.04)
+    with pytest.raises(ValueError, match=r"speed must be a finite number in \[0.1, 100\] m/s"):
+        road.n_samples(1e-6, 1e-3)

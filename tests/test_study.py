@@ -15,11 +15,11 @@ import numpy as np
 import pytest
 
 import halfcar_env as hc
-from halfcar_env.io import read_csv
+from halfcar_env.util.io import read_csv
 from nsga2_study.checkpoint import CHECKPOINT_NAME, load_checkpoint, save_checkpoint
 from nsga2_study.figures import FIGURE_NAMES
 from nsga2_study.problem import EnvSettings, HalfCarDesignProblem, StudySettings, design_env
-from nsga2_study.run import main, run_study
+from nsga2_study.run import RunOptions, main, run_study
 
 REPO = Path(__file__).resolve().parents[1]
 SMALL = ["--pop-size", "24", "--generations", "15", "--quiet", "--no-figures"]
@@ -221,8 +221,8 @@ def test_min_f1_is_at_least_as_good_as_paper_design_a(quick: Path) -> None:
 
 def test_dask_local_cluster_gives_the_same_front(tmp_path: Path) -> None:
     settings = StudySettings(pop_size=24, generations=12, seed=4)
-    run_study(settings, tmp_path / "local", quiet=True, figures=False)
-    run_study(settings, tmp_path / "dask", workers=2, n_chunks=3, quiet=True, figures=False)
+    run_study(settings, tmp_path / "local", RunOptions(quiet=True, figures=False))
+    run_study(settings, tmp_path / "dask", RunOptions(workers=2, n_chunks=3, quiet=True, figures=False))
     assert (tmp_path / "dask" / "front.csv").read_bytes() == (tmp_path / "local" / "front.csv").read_bytes()
 
 
@@ -246,10 +246,10 @@ def test_seeds_summary(tmp_path: Path) -> None:
 
 def test_bad_values_and_unknown_options_exit_nonzero(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     for args, needle in [
-        (["--pop-size", "-5"], "--pop-size must be >= 4"),
+        (["--pop-size", "-5"], "--pop-size must be an int >= 4"),
         (["--generations", "abc"], "--generations must be an integer"),
         (["--seeds", "1,1"], "must not repeat"),
-        (["--workers", "0"], "--workers must be >= 1"),
+        (["--workers", "0"], "--workers must be an int >= 1"),
         (["--seed", "1", "--seeds", "2,3"], "not allowed with"),
         (["--resume", "--overwrite"], "not allowed with"),
         (["--chunks", "3"], "--chunks only applies with --workers"),

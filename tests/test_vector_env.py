@@ -11,7 +11,7 @@ import pytest
 from gymnasium.vector import AutoresetMode
 
 import halfcar_env as hc
-from halfcar_env.vector_env import HalfCarRoadVectorEnv
+from halfcar_env.envs.vector import HalfCarRoadVectorEnv
 
 SHORT = {"road_classes": "AB", "segment_length": 10.0}  # 81 steps per episode
 

@@ -1,9 +1,9 @@
-"""Lane state for the control driver: :class:`LaneBatch`, road tables, rest states.
+"""Lane state of the control driver: :class:`LaneBatch`, road tables, rest states.
 
-:class:`LaneBatch` owns the arrays the compiled functions of control.py read and
-write (lane blocks, road tables, delay lines, bookkeeping) and is the only thing the
-single env and the native vector env step, so both run the same code and get the
-same bits. No gymnasium import.
+:class:`LaneBatch` owns the arrays the compiled functions of kernels/interval.py read
+and write (lane blocks, road tables, delay lines, bookkeeping) and is the only thing
+the single env and the native vector env step, so both run the same code and get
+the same bits. No gymnasium import.
 
 Road storage. Lanes read their road inputs ``[z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt]`` per
 substep from float32 tables; the tire forcing of eq. (13), ``k_t z_R + c_t dz_R/dt``,
@@ -19,53 +19,42 @@ digits: the height error is < 1e-9 m, far below the mm-scale responses.
 from __future__ import annotations
 
 import time
-from typing import Final
+from typing import Final, NamedTuple, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import newmark
-from .control import (
-    CROWS,
-    L_K,
-    L_NLEN,
-    L_ROAD,
-    LANES,
-    N_OUT,
-    N_VEC,
-    _gather_state_kernel,
-    _interval_parallel,
-    _interval_serial,
-    _N_LANE_INTS,
-    _reset_kernel,
-    _set_coefficients_kernel,
-)
-from .params import VehicleParams
-from .road import Road
-from .simulate import equilibrium_state, lane_coefficients
+from ..model import equilibrium_state
+from ..params import VehicleParams
+from ..road import Road
+from .interval import ControlSettings, gather_states, interval_parallel, interval_serial, kernel_constants, reset_lanes, set_coefficients
+from .layout import CONTROL_ROWS, LANE_K, LANE_NLEN, LANE_ROAD, LANES, N_LANE_INTS, N_OUT, N_STATE, N_VEC
+from .newmark import lane_coefficients, newmark_constants
 
-__all__ = ["LaneBatch", "equilibrium", "n_samples", "passive_coefficients", "sample_road"]
-
-# ------------------------------------------------------------------ road sampling
+__all__ = ["LaneBatch", "StepResult", "equilibrium", "passive_coefficients"]
 
 
-def n_samples(road: Road, speed: float, dt: float) -> int:
-    """Number of time samples of ``road`` at (speed, dt), as ``Road.sample`` counts them."""
-    return road.n_samples(speed, dt)
+class StepResult(NamedTuple):
+    """What one control step of a :class:`LaneBatch` returns (fresh arrays)."""
 
-
-def sample_road(
-    road: Road, speed: float, dt: float, wheelbase: float, out: NDArray[np.floating] | None = None
-) -> NDArray[np.floating]:
-    """Road inputs ``[z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt]`` per sample, shape (n, 4).
-
-    ``Road.sample_table`` written straight into ``out`` (float32 for the control
-    table) without filling the road's sample cache.
-    """
-    return road.sample_table(speed, dt, wheelbase, out=out, dtype=np.float32)
+    obs: NDArray[np.float32]  # (n, obs_dim)
+    out: NDArray[np.float64]  # (layout.N_OUT, n): rows named by layout.OUT_*
+    vec: NDArray[np.float64]  # (n, layout.N_VEC): columns named by layout.VEC
 
 
 # ------------------------------------------------------------------ the container
+
+
+class BatchSettings(ControlSettings, Protocol):
+    """:class:`ControlSettings` plus what a :class:`LaneBatch` sets up once."""
+
+    @property
+    def passive_design(self) -> tuple[float, ...]: ...  # [k_s, c_s, k_f, c_f, k_r, c_r], eq. (19)
+    @property
+    def actuator_delay(self) -> int: ...  # [control steps]
+    @property
+    def obs_dim(self) -> int: ...
+    def reset_command(self) -> NDArray[np.float64]: ...  # (2,) actuator command before the first
 
 
 class LaneBatch:
@@ -73,54 +62,48 @@ class LaneBatch:
 
     Not thread safe; pickles (plain numpy arrays). Typical use::
 
-        batch = LaneBatch(n, consts, coef, queue_depth=delay + 1)
-        batch.load_road(lane_ids, road, speed)        # per lane, or shared
-        obs = batch.reset(lane_ids, S0)               # S0: equilibrium states
-        obs, out = batch.step(actions)                # (n, 2) in [-1, 1]
+        batch = LaneBatch(n, settings)                     # e.g. an EnvConfig
+        batch.load_road(lane_ids, road, speed, dt, wheelbase)   # per lane, or shared
+        obs = batch.reset(lane_ids, S0)                    # S0: equilibrium states
+        obs, out, vec = batch.step(actions)                # (n, 2) in [-1, 1]
     """
 
     #: Above this many lanes the prange build runs (thread wake-up ~10 us).
     PARALLEL_MIN_LANES: Final[int] = 64
 
-    def __init__(self, n_lanes: int, consts: NDArray[np.float64], coef: NDArray[np.float64],
-                 obs_dim: int, queue_depth: int = 1, cmd0: ArrayLike = (0.0, 0.0)) -> None:  # fmt: skip
+    def __init__(self, n_lanes: int, settings: BatchSettings) -> None:
         if n_lanes < 1:
             raise ValueError(f"n_lanes must be >= 1, got {n_lanes}")
         self.n_lanes = int(n_lanes)
-        self.consts = np.ascontiguousarray(consts, dtype=np.float64)
-        self.obs_dim = int(obs_dim)
+        self.consts = kernel_constants(settings)
+        self.obs_dim = int(settings.obs_dim)
         n_blocks = -(-self.n_lanes // LANES)
-        self.blocks = np.zeros((n_blocks, CROWS * LANES))
-        self.lanes = np.zeros((self.n_lanes, _N_LANE_INTS), dtype=np.int64)
+        self._n_blocks = n_blocks
+        self.blocks = np.zeros((n_blocks, CONTROL_ROWS * LANES))
+        self.lanes = np.zeros((self.n_lanes, N_LANE_INTS), dtype=np.int64)
         self.vdt = np.ones(self.n_lanes)
-        self.queue = np.zeros((self.n_lanes, int(queue_depth), 2))
+        self.queue = np.zeros((self.n_lanes, int(settings.actuator_delay) + 1, 2))
         self.head = 0
-        self.cmd0 = np.asarray(cmd0, dtype=np.float64)
-        n_blocks_ = self.blocks.shape[0]
+        self.cmd0 = np.asarray(settings.reset_command(), dtype=np.float64)
         self.shared = np.zeros((1, 4), dtype=np.float32)  # the road lanes may share
         self.own = np.zeros((0, 1, 4, LANES), dtype=np.float32)  # per-lane roads, lazily
         self._shared_src: tuple[object, ...] | None = None
-        self._n_blocks = n_blocks_
         # running wall time [s] of the (serial, parallel) builds; None: always serial
         self._cost: list[float] | None = [0.0, 0.0] if self.n_lanes > self.PARALLEL_MIN_LANES else None
         self._calls = 0
         self._timed = [0, 0]
         self._recent: list[list[float]] = [[], []]
-        coef = np.asarray(coef, dtype=np.float64)
-        if coef.ndim == 1:
-            coef = np.repeat(coef[:, None], self.n_lanes, axis=1)
-        # Padding lanes of the last block are never stepped; they get lane 0's
+        coef = passive_coefficients(np.array(settings.passive_design), settings.params, settings.dt)
+        # Padding lanes of the last block are never stepped; they get the same
         # coefficients only so that every row of a block holds valid numbers.
-        pad = np.arange(self.n_lanes, n_blocks * LANES)
-        _set_coefficients_kernel(self.blocks, np.arange(self.n_lanes), np.ascontiguousarray(coef))
-        if pad.size:
-            _set_coefficients_kernel(self.blocks, pad, np.ascontiguousarray(np.repeat(coef[:, :1], pad.size, 1)))
+        every = np.arange(n_blocks * LANES)
+        set_coefficients(self.blocks, every, np.ascontiguousarray(np.repeat(coef[:, None], every.size, axis=1)))
 
     # ---- roads
     @property
     def loaded(self) -> bool:
         """Whether every lane has a road (reset may run)."""
-        return bool((self.lanes[:, L_NLEN] > 0).all())
+        return bool((self.lanes[:, LANE_NLEN] > 0).all())
 
     def load_road(self, lane_ids: ArrayLike, road: Road, speed: float, dt: float,
                   wheelbase: float, shared: bool = False) -> None:  # fmt: skip
@@ -134,34 +117,34 @@ class LaneBatch:
         paper's road) and grown when a longer road comes.
         """
         ids = np.atleast_1d(np.asarray(lane_ids, dtype=np.int64))
-        n = n_samples(road, speed, dt)
+        n = road.n_samples(speed, dt)
         if shared:
             src = (road, float(speed), float(dt), float(wheelbase))
             cur = self._shared_src
             if cur is None or cur[0] is not road or cur[1:] != src[1:]:
                 if self.shared.shape[0] < n:
                     self.shared = np.zeros((n, 4), dtype=np.float32)
-                sample_road(road, speed, dt, wheelbase, self.shared)
+                road.sample_table(speed, dt, wheelbase, out=self.shared, dtype=np.float32)
                 self._shared_src = src
-            self.lanes[ids, L_ROAD] = 0
+            self.lanes[ids, LANE_ROAD] = 0
         else:
             blocks, cap = self.own.shape[0], self.own.shape[1]
             if blocks < self._n_blocks or cap < n:
                 new = np.zeros((self._n_blocks, max(cap, n), 4, LANES), dtype=np.float32)
                 new[:blocks, :cap] = self.own
                 self.own = new
-            samples = sample_road(road, speed, dt, wheelbase)
+            samples = road.sample_table(speed, dt, wheelbase, dtype=np.float32)
             for i in ids:
                 blk, d = divmod(int(i), LANES)
                 self.own[blk, :n, :, d] = samples
-            self.lanes[ids, L_ROAD] = 1
-        self.lanes[ids, L_NLEN] = n
+            self.lanes[ids, LANE_ROAD] = 1
+        self.lanes[ids, LANE_NLEN] = n
         self.vdt[ids] = speed * dt
 
     def road_inputs(self, lane: int) -> NDArray[np.float32]:
         """A copy of lane's road inputs [z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt], (n, 4) float32."""
-        n = int(self.lanes[lane, L_NLEN])
-        if self.lanes[lane, L_ROAD] == 0:
+        n = int(self.lanes[lane, LANE_NLEN])
+        if self.lanes[lane, LANE_ROAD] == 0:
             return self.shared[:n].copy()
         blk, d = divmod(int(lane), LANES)
         return self.own[blk, :n, :, d].copy()
@@ -172,7 +155,7 @@ class LaneBatch:
         out = np.empty((ids.size, 4))
         for m, i in enumerate(ids):
             blk, d = divmod(int(i), LANES)
-            out[m] = self.shared[0] if self.lanes[i, L_ROAD] == 0 else self.own[blk, 0, :, d]
+            out[m] = self.shared[0] if self.lanes[i, LANE_ROAD] == 0 else self.own[blk, 0, :, d]
         return out
 
     # ---- lanes
@@ -183,16 +166,15 @@ class LaneBatch:
         """
         ids = np.ascontiguousarray(np.atleast_1d(np.asarray(lane_ids, dtype=np.int64)))
         obs = np.empty((ids.size, self.obs_dim), dtype=np.float32)
-        _reset_kernel(self.blocks, self.consts, self.shared, self.own, self.lanes, self.vdt, self.queue, ids,
+        reset_lanes(self.blocks, self.consts, self.shared, self.own, self.lanes, self.vdt, self.queue, ids,
                       np.ascontiguousarray(S0, dtype=np.float64), self.cmd0, obs)  # fmt: skip
         return obs
 
-    def step(self, actions: NDArray[np.float64]) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.float64]]:
+    def step(self, actions: NDArray[np.float64]) -> StepResult:
         """Advance every lane one control interval under ``actions`` (n, 2) float64.
 
-        Returns fresh arrays (obs (n, obs_dim) float32, out (N_OUT, n) with the rows of
-        :data:`OUT`, vec (n, N_VEC) with the columns of :data:`VEC`). Raises
-        ValueError for a non-finite action (before any state changes).
+        Returns fresh arrays (:class:`StepResult`). Raises ValueError for a non-finite
+        action (before any state changes).
         """
         n = self.n_lanes
         obs = np.empty((n, self.obs_dim), dtype=np.float32)
@@ -201,7 +183,7 @@ class LaneBatch:
         out = np.empty((N_OUT, n + 8))[:, :n]
         vec = np.empty((n, N_VEC))
         use_par = self._choose()
-        fn = _interval_parallel if use_par else _interval_serial
+        fn = interval_parallel if use_par else interval_serial
         t0 = time.perf_counter()
         bad = fn(self.blocks, self.consts, self.shared, self.own, self.lanes, self.vdt, actions, self.queue,
                  self.head, obs, out, vec)  # fmt: skip
@@ -216,7 +198,7 @@ class LaneBatch:
                 del recent[:-3]
                 self._cost[j] = sorted(recent)[len(recent) // 2]  # median: one spike does not flip
         self.head += 1
-        return obs, out, vec
+        return StepResult(obs, out, vec)
 
     def _choose(self) -> bool:
         """Parallel or serial build for this call (both give bit-identical results).
@@ -241,29 +223,29 @@ class LaneBatch:
 
     def states(self) -> NDArray[np.float64]:
         """x, v, a of every lane, shape (n, 15) [SI]."""
-        out = np.empty((self.n_lanes, 15))
-        _gather_state_kernel(self.blocks, self.n_lanes, out)
+        out = np.empty((self.n_lanes, N_STATE))
+        gather_states(self.blocks, self.n_lanes, out)
         return out
 
     def sample_index(self) -> NDArray[np.int64]:
         """The current sample index k of every lane (t = k dt)."""
-        return self.lanes[:, L_K].copy()
+        return self.lanes[:, LANE_K].copy()
 
 
 def equilibrium(design: NDArray[np.float64], params: VehicleParams, road0: NDArray[np.float64]) -> NDArray[np.float64]:
     """Rest states (15, m) on the road heights road0 (m, 4), for one passive design.
 
-    One ``simulate.equilibrium_state`` solve per distinct road start (lanes on a
+    One ``model.equilibrium_state`` solve per distinct road start (lanes on a
     shared road need one).
     """
     uniq, inverse = np.unique(road0, axis=0, return_inverse=True)
     X = design[None, :]
-    states = np.empty((15, uniq.shape[0]))
+    states = np.empty((N_STATE, uniq.shape[0]))
     for j, (z_f, zd_f, z_r, zd_r) in enumerate(uniq.tolist()):
         states[:, j] = equilibrium_state(X, params, z_f, zd_f, z_r, zd_r)[:, 0]
     return np.ascontiguousarray(states[:, np.ravel(inverse)])
 
 
 def passive_coefficients(design: NDArray[np.float64], params: VehicleParams, dt: float) -> NDArray[np.float64]:
-    """Kernel coefficients (18,) of one passive design: packed K_hat^-1, c_s, c_f, c_r."""
-    return lane_coefficients(design[None, :], params, newmark.newmark_constants(dt))[:, 0]
+    """Kernel coefficients (N_COEF,) of one passive design: packed K_hat^-1, c_s, c_f, c_r."""
+    return lane_coefficients(design[None, :], params, newmark_constants(dt))[:, 0]

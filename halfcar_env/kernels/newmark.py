@@ -20,9 +20,10 @@ second-order accurate, no numerical damping).
 suspension rates ``e^T q`` and their forces, instead of a dense 5x5 product, so a
 design step costs ~90 multiply-adds. Every design or environment is one *lane*;
 lanes are the last, contiguous axis of every array, so the lane loop vectorises.
-One scalar update, :func:`_lane_step`, is shared by both drivers below: the
-population driver (whole road, RMS only, O(population) memory) and the control
-driver (a few substeps with actuator forces, per-lane roads).
+One scalar update, :func:`_lane_step`, is shared by both drivers: the population
+driver below (whole road, RMS only, O(population) memory) and the control driver
+(kernels/interval.py: a few substeps with actuator forces, per-lane roads). The
+block layout is :mod:`halfcar_env.kernels.layout`'s.
 """
 
 from __future__ import annotations
@@ -33,15 +34,41 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from .params import VehicleParams
+from ..model import damping_matrix, mass_matrix, stiffness_matrix
+from ..params import VehicleParams
+from ..util.numba_cache import cached_njit
+from .layout import (
+    A_C,
+    A_F,
+    A_R,
+    A_S,
+    A_T,
+    KINV_PACKING,
+    LANES,
+    N_COEF,
+    N_STATE,
+    POPULATION_ROWS,
+    ROW_DAMP,
+    ROW_KINV,
+    ROW_SUM,
+    ROW_X,
+    V_C,
+    V_F,
+    V_R,
+    V_S,
+    V_T,
+    X_C,
+    X_F,
+    X_R,
+    X_S,
+    X_T,
+)
 
-# Rows of the per-lane coefficient array: 15 packed entries of the symmetric K_hat^-1
-# (upper triangle, row-major) followed by c_s, c_f, c_r.
-N_KINV: Final[int] = 15
-N_COEF: Final[int] = N_KINV + 3
-_UPPER = [(i, j) for i in range(5) for j in range(i, 5)]
-
-_FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}  # no 'nnan'/'ninf': NaN must stay visible
+#: Fast-math flags of the population kernels. No 'nnan'/'ninf': NaN must stay visible.
+POPULATION_FASTMATH: Final[set[str]] = {"nsz", "arcp", "contract", "afn", "reassoc"}
+#: The control kernels allow FMA contraction only, so every build of a lane gives the
+#: same bits (kernels/interval.py, "Determinism").
+CONTROL_FASTMATH: Final[set[str]] = {"contract"}
 
 
 def newmark_constants(dt: float, gamma: float = 0.5, beta: float = 0.25) -> NDArray[np.float64]:
@@ -78,30 +105,28 @@ def effective_stiffness_inverse(
     """Packed K_hat^-1 = (K + a1 C + a0 M)^-1 per design, shape (15, n) (lanes last)."""
     K_hat = K + nm[1] * C + nm[0] * M
     K_inv = np.linalg.inv(K_hat)
-    return np.ascontiguousarray(np.stack([K_inv[:, i, j] for i, j in _UPPER]))
+    return np.ascontiguousarray(np.stack([K_inv[:, i, j] for i, j in KINV_PACKING]))
 
 
-#: Lanes per block (measured best of 8, 16, 32): four AVX2 registers of float64 per row.
-LANES: Final[int] = 16
-# Rows of a lane block (a flat buffer of ROWS * LANES floats, row r of lane d at
-# r * LANES + d). One buffer with compile-time offsets lets LLVM prove that rows do not
-# overlap, so it vectorises the lane loop without runtime alias checks.
-ROW_STATE = 0  # 15 rows: x (5), v (5), a (5)
-ROW_KINV = 15  # 15 rows: packed K_hat^-1
-ROW_DAMP = 30  # 3 rows: c_s, c_f, c_r
-ROW_SUM = 33  # 3 rows: running sums of squares (population driver)
-ROWS = 36
+def lane_coefficients(
+    X: NDArray[np.float64], params: VehicleParams, nm: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Per-lane kernel coefficients (N_COEF, n): packed K_hat^-1 then c_s, c_f, c_r."""
+    K = stiffness_matrix(X, params)
+    C = damping_matrix(X, params)
+    kinv = effective_stiffness_inverse(K, C, mass_matrix(params), nm)
+    return np.ascontiguousarray(np.vstack([kinv, X[:, [1, 3, 5]].T]))
 
 
-@nb.njit(inline="always", fastmath=_FASTMATH)
+@nb.njit(inline="always", fastmath=POPULATION_FASTMATH)
 def _lane_step(B, d, veh, nm, F_s, F_th, F_tf, F_tr):  # pragma: no cover - compiled
     """Advance lane ``d`` of block ``B`` by one Newmark step under generalised forces F."""
     W = LANES
     m_c, m_s, I_s, m_tf, m_tr, c_tf, c_tr, a, b, r = veh
     a0, a1, a2, a3, a4, a5, a6, a7 = nm
-    x_c, x_s, x_t, x_f, x_r = B[0 * W + d], B[1 * W + d], B[2 * W + d], B[3 * W + d], B[4 * W + d]
-    v_c, v_s, v_t, v_f, v_r = B[5 * W + d], B[6 * W + d], B[7 * W + d], B[8 * W + d], B[9 * W + d]
-    w_c, w_s, w_t, w_f, w_r = B[10 * W + d], B[11 * W + d], B[12 * W + d], B[13 * W + d], B[14 * W + d]
+    x_c, x_s, x_t, x_f, x_r = B[X_C * W + d], B[X_S * W + d], B[X_T * W + d], B[X_F * W + d], B[X_R * W + d]
+    v_c, v_s, v_t, v_f, v_r = B[V_C * W + d], B[V_S * W + d], B[V_T * W + d], B[V_F * W + d], B[V_R * W + d]
+    w_c, w_s, w_t, w_f, w_r = B[A_C * W + d], B[A_S * W + d], B[A_T * W + d], B[A_F * W + d], B[A_R * W + d]
     # p = a0 x + a2 v + a3 a (multiplies M);  q = a1 x + a4 v + a5 a (multiplies C)
     p_c = a0 * x_c + a2 * v_c + a3 * w_c
     p_s = a0 * x_s + a2 * v_s + a3 * w_s
@@ -138,28 +163,28 @@ def _lane_step(B, d, veh, nm, F_s, F_th, F_tf, F_tr):  # pragma: no cover - comp
     n_t = a0 * (y_t - x_t) - a2 * v_t - a3 * w_t
     n_f = a0 * (y_f - x_f) - a2 * v_f - a3 * w_f
     n_r = a0 * (y_r - x_r) - a2 * v_r - a3 * w_r
-    B[0 * W + d], B[1 * W + d], B[2 * W + d], B[3 * W + d], B[4 * W + d] = y_c, y_s, y_t, y_f, y_r
-    B[5 * W + d] = v_c + a6 * w_c + a7 * n_c
-    B[6 * W + d] = v_s + a6 * w_s + a7 * n_s
-    B[7 * W + d] = v_t + a6 * w_t + a7 * n_t
-    B[8 * W + d] = v_f + a6 * w_f + a7 * n_f
-    B[9 * W + d] = v_r + a6 * w_r + a7 * n_r
-    B[10 * W + d], B[11 * W + d], B[12 * W + d], B[13 * W + d], B[14 * W + d] = n_c, n_s, n_t, n_f, n_r
+    B[X_C * W + d], B[X_S * W + d], B[X_T * W + d], B[X_F * W + d], B[X_R * W + d] = y_c, y_s, y_t, y_f, y_r
+    B[V_C * W + d] = v_c + a6 * w_c + a7 * n_c
+    B[V_S * W + d] = v_s + a6 * w_s + a7 * n_s
+    B[V_T * W + d] = v_t + a6 * w_t + a7 * n_t
+    B[V_F * W + d] = v_f + a6 * w_f + a7 * n_f
+    B[V_R * W + d] = v_r + a6 * w_r + a7 * n_r
+    B[A_C * W + d], B[A_S * W + d], B[A_T * W + d], B[A_F * W + d], B[A_R * W + d] = n_c, n_s, n_t, n_f, n_r
 
 
 @nb.njit(inline="always")
 def _load_block(B, S, coef, lo, hi):  # pragma: no cover - compiled
-    """Copy lanes lo:hi of S (15, n) and coef (18, n) into block B; pad with lane lo."""
+    """Copy lanes lo:hi of S (15, n) and coef (N_COEF, n) into block B; pad with lane lo."""
     W = LANES
     for d in range(W):
         j = lo + d if lo + d < hi else lo
-        for i in range(15):
-            B[(ROW_STATE + i) * W + d] = S[i, j]
+        for i in range(N_STATE):
+            B[(ROW_X + i) * W + d] = S[i, j]
         for i in range(N_COEF):
             B[(ROW_KINV + i) * W + d] = coef[i, j]
 
 
-@nb.njit(parallel=True, fastmath=_FASTMATH, cache=True)
+@cached_njit(parallel=True, fastmath=POPULATION_FASTMATH)
 def _population_rms_kernel(S0, coef, veh, nm, force_f, force_r, road_f, road_r):  # pragma: no cover
     """Run every lane over the whole road; return sums of squares (3, n) of f1-f3 signals."""
     W = LANES
@@ -170,14 +195,14 @@ def _population_rms_kernel(S0, coef, veh, nm, force_f, force_r, road_f, road_r):
     for blk in nb.prange(n_blocks):
         lo = blk * W
         hi = min(lo + W, n_lanes)
-        B = np.zeros(ROWS * W)
+        B = np.zeros(POPULATION_ROWS * W)
         _load_block(B, S0, coef, lo, hi)
         y_f = road_f[0]
         y_r = road_r[0]
         for d in range(W):
-            B[ROW_SUM * W + d] = B[10 * W + d] * B[10 * W + d]
-            B[(ROW_SUM + 1) * W + d] = (B[3 * W + d] - y_f) * (B[3 * W + d] - y_f)
-            B[(ROW_SUM + 2) * W + d] = (B[4 * W + d] - y_r) * (B[4 * W + d] - y_r)
+            B[ROW_SUM * W + d] = B[A_C * W + d] * B[A_C * W + d]
+            B[(ROW_SUM + 1) * W + d] = (B[X_F * W + d] - y_f) * (B[X_F * W + d] - y_f)
+            B[(ROW_SUM + 2) * W + d] = (B[X_R * W + d] - y_r) * (B[X_R * W + d] - y_r)
         for k in range(1, n_steps):
             F_tf = force_f[k]
             F_tr = force_r[k]
@@ -185,9 +210,9 @@ def _population_rms_kernel(S0, coef, veh, nm, force_f, force_r, road_f, road_r):
             y_r = road_r[k]
             for d in range(W):
                 _lane_step(B, d, veh, nm, 0.0, 0.0, F_tf, F_tr)
-                e_f = B[3 * W + d] - y_f
-                e_r = B[4 * W + d] - y_r
-                B[ROW_SUM * W + d] += B[10 * W + d] * B[10 * W + d]
+                e_f = B[X_F * W + d] - y_f
+                e_r = B[X_R * W + d] - y_r
+                B[ROW_SUM * W + d] += B[A_C * W + d] * B[A_C * W + d]
                 B[(ROW_SUM + 1) * W + d] += e_f * e_f
                 B[(ROW_SUM + 2) * W + d] += e_r * e_r
         for d in range(hi - lo):
@@ -196,7 +221,7 @@ def _population_rms_kernel(S0, coef, veh, nm, force_f, force_r, road_f, road_r):
     return sums
 
 
-@nb.njit(parallel=True, fastmath=_FASTMATH, cache=True)
+@cached_njit(parallel=True, fastmath=POPULATION_FASTMATH)
 def _history_kernel(S0, coef, veh, nm, force_f, force_r, out):  # pragma: no cover
     """Run every lane over the whole road keeping full histories: out (n_steps, 15, n)."""
     W = LANES
@@ -206,15 +231,19 @@ def _history_kernel(S0, coef, veh, nm, force_f, force_r, out):  # pragma: no cov
     for blk in nb.prange(n_blocks):
         lo = blk * W
         hi = min(lo + W, n_lanes)
-        B = np.zeros(ROWS * W)
+        B = np.zeros(POPULATION_ROWS * W)
         _load_block(B, S0, coef, lo, hi)
         for k in range(n_steps):
             if k > 0:
                 for d in range(W):
                     _lane_step(B, d, veh, nm, 0.0, 0.0, force_f[k], force_r[k])
             for d in range(hi - lo):
-                for i in range(15):
-                    out[k, i, lo + d] = B[i * W + d]
+                for i in range(N_STATE):
+                    out[k, i, lo + d] = B[(ROW_X + i) * W + d]
+
+
+def _contiguous(*arrays: NDArray[np.float64]) -> list[NDArray[np.float64]]:
+    return [np.ascontiguousarray(a) for a in arrays]
 
 
 def population_sums_of_squares(
@@ -228,11 +257,8 @@ def population_sums_of_squares(
     road_r: NDArray[np.float64],
 ) -> NDArray[np.float64]:
     """Sums over all samples of (seat acc^2, front tire defl^2, rear tire defl^2), (3, n)."""
-    return _population_rms_kernel(
-        np.ascontiguousarray(S0), np.ascontiguousarray(coef), tuple(veh), tuple(nm),
-        np.ascontiguousarray(force_f), np.ascontiguousarray(force_r),
-        np.ascontiguousarray(road_f), np.ascontiguousarray(road_r),
-    )
+    S0, coef, force_f, force_r, road_f, road_r = _contiguous(S0, coef, force_f, force_r, road_f, road_r)
+    return _population_rms_kernel(S0, coef, tuple(veh), tuple(nm), force_f, force_r, road_f, road_r)
 
 
 def history(
@@ -244,9 +270,7 @@ def history(
     force_r: NDArray[np.float64],
 ) -> NDArray[np.float64]:
     """Full state histories (n_steps, 15, n) for a few lanes (memory O(n x steps))."""
-    out = np.empty((force_f.shape[0], 15, S0.shape[1]))
-    _history_kernel(np.ascontiguousarray(S0), np.ascontiguousarray(coef), tuple(veh), tuple(nm),
-                    np.ascontiguousarray(force_f), np.ascontiguousarray(force_r), out)
+    out = np.empty((force_f.shape[0], N_STATE, S0.shape[1]))
+    S0, coef, force_f, force_r = _contiguous(S0, coef, force_f, force_r)
+    _history_kernel(S0, coef, tuple(veh), tuple(nm), force_f, force_r, out)
     return out
-
-

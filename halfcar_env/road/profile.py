@@ -13,7 +13,6 @@ Paper: Fossati & Miguel, section 2; interpretations in NOTES.md items 4, 5, 8.
 
 from __future__ import annotations
 
-import csv
 import math
 import os
 import threading
@@ -22,31 +21,25 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 
-from .io import atomic_write_text
+from ..params import DT_RANGE, SPEED_RANGE
+from ..util.numba_cache import cached_njit
+from ..util.validate import positive, real
+from .csv import read_profile, write_profile
 from .iso8608 import (
     DEFAULT_BAND,
     ISO8608_LIMITS,
-    N0,
-    ROAD_CLASSES,
     WAVINESS,
-    _check_band,
-    _positive_finite,
+    check_band,
+    check_classes,
+    check_segment_lengths,
     _synthesise_segment,
-    harmonic_amplitudes,
-    psd_displacement,
-    psd_integral,
-    temporal_psd,
 )
 
-__all__ = [
-    "DEFAULT_BAND", "ISO8608_LIMITS", "N0", "ROAD_CLASSES", "WAVINESS", "Road", "RoadInputs",
-    "harmonic_amplitudes", "psd_displacement", "psd_integral", "temporal_psd",
-]  # fmt: skip
+__all__ = ["Road", "RoadInputs"]
 
 _LEVELS = {"lower": 0, "mean": 1, "upper": 2}
 _CACHE_SIZE = 8
@@ -63,7 +56,7 @@ def _readonly(a: ArrayLike) -> NDArray[np.float64]:
     return arr
 
 
-@nb.njit(cache=True)
+@cached_njit()
 def _hermite_kernel(xn, yn, sn, x, scale, y_out, s_out):  # pragma: no cover - compiled
     """Cubic Hermite height and ``scale`` * slope at every x (the one evaluator of a Road).
 
@@ -197,8 +190,8 @@ class Road:
         for name, value in (("x_nodes", x), ("y_nodes", y), ("dydx_nodes", s)):
             setter(self, name, _readonly(value))
         meta = (road_class, tuple(segments), band, seed, level, waviness)
-        for name, value in zip(_META, meta):
-            setter(self, name, value)
+        for name, item in zip(_META, meta):
+            setter(self, name, item)
         setter(self, "_cache", OrderedDict())
         setter(self, "_lock", threading.Lock())
 
@@ -264,16 +257,14 @@ class Road:
         cached per (speed, dt, wheelbase) (LRU, 8 entries): a repeat call returns the
         same read-only object.
         """
-        v = _positive_finite("speed [m/s]", speed)
-        step = _positive_finite("dt [s]", dt)
-        wb = _positive_finite("wheelbase [m]", wheelbase, allow_zero=True)
+        v, step, wb = _check_run(speed, dt, wheelbase)
         key = (v, step, wb)
         with self._lock:
             hit = self._cache.get(key)
             if hit is not None:
                 self._cache.move_to_end(key)
                 return hit
-        table = self.sample_table(v, step, wb, dtype=np.float64)
+        table = np.asarray(self.sample_table(v, step, wb, dtype=np.float64), dtype=np.float64)
         inputs = RoadInputs(
             t=np.arange(table.shape[0], dtype=np.float64) * step,
             z_front=table[:, 0], zd_front=table[:, 1], z_rear=table[:, 2], zd_rear=table[:, 3],
@@ -292,8 +283,8 @@ class Road:
         Raises ValueError above 20 million samples, so a typo in speed or dt cannot
         allocate gigabytes.
         """
-        v = _positive_finite("speed [m/s]", speed)
-        step = _positive_finite("dt [s]", dt)
+        v = real("speed", speed, SPEED_RANGE)
+        step = real("dt", dt, DT_RANGE)
         n_steps = math.floor(self.length / v / step + 1e-9) + 1
         if n_steps > _MAX_SAMPLES:
             raise ValueError(
@@ -315,9 +306,7 @@ class Road:
         Written straight into ``out`` if given (e.g. a float32 control-mode table);
         :meth:`sample` is the cached float64 view of the same numbers.
         """
-        v = _positive_finite("speed [m/s]", speed)
-        step = _positive_finite("dt [s]", dt)
-        wb = _positive_finite("wheelbase [m]", wheelbase, allow_zero=True)
+        v, step, wb = _check_run(speed, dt, wheelbase)
         n_steps = self.n_samples(v, step)
         if out is None:
             out = np.empty((n_steps, 4), dtype=dtype)
@@ -357,11 +346,11 @@ class Road:
         slope is not matched; the junction node keeps the ending segment's slope, so
         the next segment's first node interval (about 2 cm) blends the two.
         """
-        letters = _check_classes(classes)
-        lengths = _check_lengths(segment_length, len(letters))
-        band = _check_band(band)
+        letters = check_classes(classes, "classes")
+        lengths = list(check_segment_lengths(segment_length, len(letters)))
+        band = check_band(band)
         _check_min_length(lengths, band)
-        w = _positive_finite("w (waviness)", w)
+        w = positive("w (waviness)", w)
         if level not in _LEVELS:
             raise ValueError(f"level must be one of {', '.join(map(repr, _LEVELS))}, got {level!r}")
         g0s: list[float] = []
@@ -417,7 +406,7 @@ class Road:
         One header row is allowed (detected as a non-numeric first row); blank lines
         are skipped.  Malformed content raises ValueError naming the line number.
         """
-        return cls.from_samples(*_read_csv(path))
+        return cls.from_samples(*read_profile(path))
 
     def to_csv(self, path: str | os.PathLike[str], n_points: int | None = None) -> None:
         """Write ``distance [m],height [m]`` rows to path, atomically.
@@ -434,57 +423,10 @@ class Road:
                 raise ValueError(f"n_points must be None or an int >= 2, got {n_points!r}")
             x = np.linspace(0.0, self.length, int(n_points))
             y = self.height(x)
-        body = "".join(f"{xi:.17g},{yi:.17g}\n" for xi, yi in zip(x.tolist(), y.tolist()))
-        # readers never see a half-written road, even if this process dies mid-write
-        atomic_write_text(path, "distance [m],height [m]\n" + body)
+        write_profile(path, x.tolist(), y.tolist())
 
 
-# ----------------------------------------------------------------- CSV / validation
-
-
-def _read_csv(path: str | os.PathLike[str]) -> tuple[list[float], list[float]]:
-    """Distances and heights of a road CSV; ValueError names the offending line."""
-    xs: list[float] = []
-    ys: list[float] = []
-    line = 0
-    seen_row = False  # a header is allowed only as the first non-blank row
-
-    def fail(problem: str) -> ValueError:
-        return ValueError(f"{path} line {max(line, 1)}: {problem}")
-
-    with open(path, newline="", encoding="utf-8-sig") as f:
-        reader = csv.reader(f)
-        for row in reader:
-            line = reader.line_num
-            if not any(c.strip() for c in row):
-                continue  # blank line
-            if len(row) != 2:
-                raise fail(f"expected 2 columns (distance, height), got {len(row)}")
-            values = [_to_float(c) for c in row]
-            if values == [None, None] and not seen_row:
-                seen_row = True  # header row
-                continue
-            seen_row = True
-            for col, cell, v in zip(("distance", "height"), row, values):
-                if v is None:
-                    raise fail(f"{col} {cell.strip()!r} is not a number")
-                if not math.isfinite(v):
-                    raise fail(f"{col} {cell.strip()!r} is not finite")
-            xd, yd = values
-            if xs and xd <= xs[-1]:
-                raise fail(f"distance {xd!r} is not greater than the previous {xs[-1]!r}")
-            xs.append(xd)
-            ys.append(yd)
-    if len(xs) < 2:
-        raise fail(f"file ends after {len(xs)} data row(s); at least 2 are needed")
-    return xs, ys
-
-
-def _to_float(cell: str) -> float | None:
-    try:
-        return float(cell)
-    except ValueError:
-        return None
+# ----------------------------------------------------------------- validation
 
 
 def _check_profile(**arrays: ArrayLike) -> list[NDArray[np.float64]]:
@@ -504,25 +446,9 @@ def _check_profile(**arrays: ArrayLike) -> list[NDArray[np.float64]]:
     return arrs
 
 
-def _check_classes(classes: Any) -> list[str]:
-    valid = ", ".join(ISO8608_LIMITS)
-    items = list(classes) if isinstance(classes, (str, Sequence)) else []
-    if not items:
-        raise ValueError(f"classes must be a non-empty string or sequence of letters {valid}")
-    for c in items:
-        if not isinstance(c, str) or c.upper() not in ISO8608_LIMITS:
-            raise ValueError(f"unknown ISO 8608 road class {c!r}; valid classes are {valid}")
-    return [c.upper() for c in items]
-
-
-def _check_lengths(segment_length: Any, count: int) -> list[float]:
-    if isinstance(segment_length, (str, bytes)) or np.ndim(segment_length) == 0:
-        lengths = [segment_length] * count
-    else:
-        lengths = list(np.ravel(np.asarray(segment_length, dtype=object)))
-        if len(lengths) != count:
-            raise ValueError(f"segment_length has {len(lengths)} entries but {count} classes given")
-    return [_positive_finite("segment_length [m]", v) for v in lengths]
+def _check_run(speed: Any, dt: Any, wheelbase: Any) -> tuple[float, float, float]:
+    """(speed, dt, wheelbase) validated: the plausible ranges of params.py, wheelbase >= 0."""
+    return real("speed", speed, SPEED_RANGE), real("dt", dt, DT_RANGE), positive("wheelbase", wheelbase, "m", allow_zero=True)
 
 
 def _check_min_length(lengths: list[float], band: tuple[float, float]) -> None:

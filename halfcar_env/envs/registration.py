@@ -21,7 +21,7 @@ def register_envs() -> None:
         return
     gym.register(
         id=ENV_ID,
-        entry_point="halfcar_env.env:HalfCarRoadEnv",
-        vector_entry_point="halfcar_env.vector_env:HalfCarRoadVectorEnv",
+        entry_point="halfcar_env.envs.single:HalfCarRoadEnv",
+        vector_entry_point="halfcar_env.envs.vector:HalfCarRoadVectorEnv",
         max_episode_steps=None,
     )

@@ -14,8 +14,8 @@ from typing import Final
 import numpy as np
 from numpy.typing import NDArray
 
-from .params import VehicleParams
-from .road import Road
+from ..params import VehicleParams
+from ..road import Road
 
 WIDTH: Final[int] = 480
 HEIGHT: Final[int] = 240

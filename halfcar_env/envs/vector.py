@@ -2,7 +2,7 @@
 
 ``gym.make_vec("HalfCarRoad-v0", num_envs=N, vectorization_mode="vector_entry_point",
 **kwargs)`` builds it with the same kwargs as the single env (plus ``autoreset_mode``).
-Every step advances all N lanes of one :class:`lanes.LaneBatch` through one
+Every step advances all N lanes of one :class:`~halfcar_env.kernels.backend.LaneBatch` through one
 compiled call (prange over lane blocks), the same code the single env runs, so
 sub-env i of a vector env reset with ``seed=s`` reproduces, step for step and bit for
 bit, a single env reset with ``seed=s + i`` (including later autoresets: each
@@ -18,7 +18,7 @@ what stable-baselines3 expects): a sub-env that ends is reset inside the same
 action, with reward 0 and both flags False.
 
 Memory. Sub-envs on varied roads keep their roads as float32 samples (197 kB per
-env on the paper road, 201 MB at 1024 envs; control.py); on a fixed road
+env on the paper road, 201 MB at 1024 envs; kernels/backend.py); on a fixed road
 (``road_seed``) they share one copy. Road objects are not kept per env (326 kB
 each) unless ``render_mode="rgb_array"``; ``road_seeds`` says which road each drives.
 Design mode runs the N designs of a step through one ``evaluate_designs`` call when
@@ -35,11 +35,15 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import ArrayLike, NDArray
 
-from . import control, lanes
-from .env import EnvConfig, as_action, draw_road, parse_reset_options
-from .params import DEFAULT_DESIGN, design_from_unit
-from .road import DEFAULT_BAND, Road
-from .simulate import check_time_step, evaluate_designs
+from ..kernels import layout as L
+from ..kernels.backend import equilibrium
+from ..params import DEFAULT_DESIGN, design_from_unit
+from ..road import DEFAULT_BAND, Road
+from ..simulate import evaluate_designs
+from .config import EnvConfig, draw_road, episode_speed_check, parse_reset_options
+from .observations import OBS_BOUND
+from .rewards import design_reward
+from .single import as_action
 
 AUTORESET_MODES: Final[dict[str, AutoresetMode]] = {
     "same_step": AutoresetMode.SAME_STEP, "next_step": AutoresetMode.NEXT_STEP,
@@ -82,6 +86,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
                          "render_fps": int(round(1.0 / cfg.control_dt))}  # fmt: skip
         self.render_mode = cfg.render_mode
         self.single_action_space, self.single_observation_space = cfg.spaces()
+        self._actions_shape = (n, *self.single_action_space.shape)
         self.action_space = batch_space(self.single_action_space, n)
         self.observation_space = batch_space(self.single_observation_space, n)
         self._design_mode = cfg.mode == "design"
@@ -138,7 +143,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
             # no draw from the generators (as in a single env with a fixed road), one
             # sampled copy, bookkeeping vectorised
             road, seed = draw_road(cfg, self._rngs[int(ids[0])] or np.random.default_rng(0), opts, self._road_cache)
-            self._check(road, speed)
+            episode_speed_check(cfg, road, speed, self._checked)
             self.road_seeds[ids] = -1 if seed is None else seed
             self.speeds[ids] = speed
             for i in ids:
@@ -151,7 +156,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
                 if rng is None:
                     rng = self._rngs[i] = seeding.np_random(None)[0]
                 road, seed = draw_road(cfg, rng, opts, self._road_cache)
-                self._check(road, speed)
+                episode_speed_check(cfg, road, speed, self._checked)
                 self.road_seeds[i] = -1 if seed is None else seed
                 self.speeds[i] = speed
                 self._roads[i] = road if keep else None
@@ -159,20 +164,13 @@ class HalfCarRoadVectorEnv(VectorEnv):
                     self._batch.load_road([i], road, speed, cfg.dt, cfg.params.wheelbase)
         if self._batch is None:
             return np.zeros((ids.size, 3), dtype=np.float32)
-        S0 = lanes.equilibrium(np.array(cfg.passive_design), cfg.params, self._batch.road_start(ids))
+        S0 = equilibrium(np.array(cfg.passive_design), cfg.params, self._batch.road_start(ids))
         return self._batch.reset(ids, S0)
-
-    def _check(self, road: Road, speed: float) -> None:
-        key = (getattr(road, "band", None), speed)
-        if key not in self._checked:
-            check_time_step(np.array(self.config.passive_design)[None], road, speed, self.config.dt, self.config.params)
-            self._checked.add(key)
 
     # -- step ------------------------------------------------------------------------------
     def step(self, actions: ArrayLike) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_],
                                                 NDArray[np.bool_], dict[str, Any]]:  # fmt: skip
-        shape = (self.num_envs, self.single_action_space.shape[0])
-        a = as_action(actions, shape)
+        a = as_action(actions, self._actions_shape)
         if self._design_mode:
             return self._design_step(a)
         batch = self._batch
@@ -180,9 +178,9 @@ class HalfCarRoadVectorEnv(VectorEnv):
         if not batch.loaded:
             raise RuntimeError("call reset() before step()")
         obs, out, vec = batch.step(np.ascontiguousarray(a))
-        rewards = out[0].copy()
-        terminated = out[15] > 0.0
-        truncated = out[14] > 0.0
+        rewards = out[L.OUT_REWARD].copy()
+        terminated = out[L.OUT_TERMINATED] > 0.0
+        truncated = out[L.OUT_TRUNCATED] > 0.0
         infos = self._infos(out, vec)
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             pending = self._pending
@@ -212,17 +210,18 @@ class HalfCarRoadVectorEnv(VectorEnv):
     def _infos(self, out: NDArray[np.float64], vec: NDArray[np.float64]) -> dict[str, Any]:
         # out and vec are fresh every step, so their rows / column slices can be handed out
         m = self._ones.copy()  # one all-True mask shared by this step's keys
+        r = L.OUT_REWARD_TERMS
         infos: dict[str, Any] = {
-            "rewards": {"seat_acc": out[1], "tire_front": out[2], "tire_rear": out[3], "effort": out[4],
+            "rewards": {"seat_acc": out[r], "tire_front": out[r + 1], "tire_rear": out[r + 2], "effort": out[r + 3],
                         "_seat_acc": m, "_tire_front": m, "_tire_rear": m, "_effort": m},
-            "reward_vector": vec[:, 0:3],
-            "state": vec[:, 7:17],
-            "travel_limit_hits": out[11].astype(np.int64),
-            "tire_liftoffs": out[12].astype(np.int64),
-            "actuator_force": vec[:, 3:5],
-            "actuator_power": out[8],
-            "damping": vec[:, 5:7],
-            "t": out[13],
+            "reward_vector": vec[:, L.VEC["reward_vector"]],
+            "state": vec[:, L.VEC["state"]],
+            "travel_limit_hits": out[L.OUT_EPISODE_HITS].astype(np.int64),
+            "tire_liftoffs": out[L.OUT_EPISODE_LIFTOFFS].astype(np.int64),
+            "actuator_force": vec[:, L.VEC["force"]],
+            "actuator_power": out[L.OUT_MEAN_POWER],
+            "damping": vec[:, L.VEC["damping"]],
+            "t": out[L.OUT_T],
         }  # fmt: skip
         for key in _INFO_KEYS:
             infos["_" + key] = m
@@ -258,9 +257,8 @@ class HalfCarRoadVectorEnv(VectorEnv):
                                                    self.config.dt, self.config.params)[0]}  # fmt: skip
             ref[idx] = self._ref[key]
         norm = f / ref
-        w = np.array(self.config.reward_weights[:3])
-        rewards = -(norm @ w) / w.sum()
-        final = np.clip(norm, 0.0, control.OBS_BOUND).astype(np.float32)
+        rewards = design_reward(norm, self.config.reward_weights)
+        final = np.clip(norm, 0.0, OBS_BOUND).astype(np.float32)
         terminated = np.ones(self.num_envs, dtype=bool)
         truncated = np.zeros(self.num_envs, dtype=bool)
         infos: dict[str, Any] = {"design": designs, "objectives": f, "normalised_objectives": norm,

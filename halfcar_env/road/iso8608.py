@@ -16,6 +16,9 @@ import numpy as np
 import scipy.fft
 from numpy.typing import ArrayLike, NDArray
 
+from ..params import SPEED_RANGE
+from ..util.validate import Range, positive, real
+
 __all__ = [
     "DEFAULT_BAND", "ISO8608_LIMITS", "N0", "ROAD_CLASSES", "WAVINESS",
     "harmonic_amplitudes", "psd_displacement", "psd_integral", "temporal_psd",
@@ -46,6 +49,29 @@ ISO8608_LIMITS: dict[str, tuple[float | None, float, float | None]] = {
 ROAD_CLASSES: dict[str, float] = {c: lim[1] for c, lim in ISO8608_LIMITS.items()}
 """Geometric-mean G_d(n0) [m^3] of each ISO 8608 class."""
 
+#: Plausible length of one road segment [m] (the memory budget may refuse less).
+SEGMENT_RANGE = Range(0.0, 1e5, "m")
+
+
+def check_classes(value: Any, name: str = "road_classes") -> str:
+    """A non-empty string (or sequence) of ISO 8608 class letters, upper-cased."""
+    valid = ", ".join(ISO8608_LIMITS)
+    letters = list(value) if isinstance(value, (str, list, tuple)) else None
+    if not letters or not all(isinstance(c, str) and c.upper() in ISO8608_LIMITS for c in letters):
+        raise ValueError(f"{name} must be a non-empty string of ISO 8608 classes ({valid}), got {value!r}")
+    return "".join(c.upper() for c in letters)
+
+
+def check_segment_lengths(value: Any, count: int, name: str = "segment_length") -> tuple[float, ...]:
+    """One length per segment [m]: a single number for all, or one per class."""
+    if isinstance(value, (str, bytes)) or np.ndim(value) == 0:
+        items = [value] * count
+    else:
+        items = list(np.ravel(np.asarray(value, dtype=object)))
+        if len(items) != count:
+            raise ValueError(f"{name} has {len(items)} entries but road_classes has {count} classes")
+    return tuple(real(name, v, SEGMENT_RANGE) for v in items)
+
 # Node spacing of synthetic roads: 16 nodes per shortest wavelength keeps the cubic
 # Hermite interpolation error near 1e-4 of that harmonic's amplitude.
 _NODES_PER_WAVELENGTH = 16
@@ -54,18 +80,7 @@ _NODES_PER_WAVELENGTH = 16
 # ----------------------------------------------------------------------------- PSD
 
 
-def _positive_finite(name: str, value: Any, allow_zero: bool = False) -> float:
-    what = "a finite number >= 0" if allow_zero else "a positive finite number"
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be {what}, got {value!r}") from None
-    if not (math.isfinite(v) and (v > 0.0 or (allow_zero and v == 0.0))):
-        raise ValueError(f"{name} must be {what}, got {value!r}")
-    return v
-
-
-def _check_band(band: Any) -> tuple[float, float]:
+def check_band(band: Any) -> tuple[float, float]:
     try:
         lo, hi = (float(b) for b in band)
     except (TypeError, ValueError):
@@ -81,8 +96,8 @@ def psd_displacement(n: ArrayLike, gd_n0: float, w: float = WAVINESS) -> NDArray
     eq. (1): G_d(n) = G_d(n0) (n / n0)^-w, one-sided (its integral over n >= 0 is the
     height variance).
     """
-    g0 = _positive_finite("gd_n0", gd_n0)
-    w = _positive_finite("w (waviness)", w)
+    g0 = positive("gd_n0", gd_n0)
+    w = positive("w (waviness)", w)
     na = np.asarray(n, dtype=np.float64)
     if not (np.isfinite(na).all() and (na > 0.0).all()):
         raise ValueError("spatial frequencies n must be finite and > 0 [cycle/m]")
@@ -97,7 +112,7 @@ def temporal_psd(
     eq. (2): G_d(f) = G_d(n = f / v) / v, the spatial PSD converted to temporal
     frequency f [Hz].
     """
-    v = _positive_finite("speed", speed)
+    v = real("speed", speed, SPEED_RANGE)
     fa = np.asarray(f, dtype=np.float64)
     if not (np.isfinite(fa).all() and (fa > 0.0).all()):
         raise ValueError("temporal frequencies f must be finite and > 0 [Hz]")
@@ -112,8 +127,8 @@ def psd_integral(
     Over a whole band this is the profile's height variance.  Written with
     log1p/expm1 so that narrow bins (n_b - n_a << n_a) keep full relative precision.
     """
-    g0 = _positive_finite("gd_n0", gd_n0)
-    w = _positive_finite("w (waviness)", w)
+    g0 = positive("gd_n0", gd_n0)
+    w = positive("w (waviness)", w)
     a = np.asarray(n_a, dtype=np.float64)
     b = np.asarray(n_b, dtype=np.float64)
     if not (np.isfinite(a).all() and np.isfinite(b).all() and (a > 0).all() and (b >= a).all()):
@@ -136,8 +151,8 @@ def harmonic_amplitudes(
     G df replaced by the exact integral of eq. (1) over bin k, so
     sum(A_k^2 / 2) equals the band variance exactly, not only as dn -> 0.
     """
-    length = _positive_finite("segment length", length)
-    n_lo, n_hi = _check_band(band)
+    length = positive("segment length", length)
+    n_lo, n_hi = check_band(band)
     span = (n_hi - n_lo) * length
     # The tiny relative shave stops float noise (e.g. 282.00000000000006) adding a bin.
     m = max(1, math.ceil(span * (1.0 - 1e-12)))

@@ -1,0 +1,505 @@
+"""The control-interval step: N half cars, each on its own road, under actuator commands.
+
+Physics side of the Gymnasium environment (no gymnasium import), in the style of
+Gymnasium's ``envs/phys2d/cartpole.py``: compiled pure functions over explicit
+arrays. :class:`halfcar_env.kernels.backend.LaneBatch` owns those arrays, so the
+single env and the native vector env share one code path (and so step for step the
+same numbers).
+
+One *control step* advances every lane by ``n_sub`` Newmark substeps of ``dt``
+through :func:`halfcar_env.kernels.newmark._lane_step`, the one Newmark update of the
+package (no second copy of the dynamics), holding the commanded action. Per substep:
+gather the road inputs, actuate (kernels/actuators.py: lag, semi-active Woodbury
+update), integrate, accumulate. Per interval the driver accumulates the means of
+seat acceleration^2 and front/rear tire deflection^2 (the signals of eqs. 22-24),
+actuator power and effort, and counts suspension-travel-limit hits and tire
+lift-offs (static + dynamic tire force < 0); then it writes the reward terms, the
+named outputs of :mod:`halfcar_env.kernels.layout` and the observation
+(kernels/sensors.py) in the same compiled call.
+
+Road inputs come from float32 tables (see backend.py for the storage and its memory).
+
+The block loop is a ``prange`` (both cores for large N); small N uses a serial
+build of the same code, because waking the thread pool costs more than a few blocks
+of work, and larger N picks whichever build has been faster lately
+(``LaneBatch._choose``).
+
+Determinism. The block function allows FMA contraction but no reassociation
+(fastmath={'contract'}): a lane then gets the same bits whether LLVM vectorises its
+loop or runs the scalar remainder, so the serial and parallel builds, a single env
+and lane i of a vector env all agree bit for bit (tested). 'contract' alone is
+~15 % faster per substep than strict IEEE; full fast-math ('reassoc') gained
+nothing measurable on top and let each build reorder differently (measured: 1e-9
+drifts between builds within 100 steps).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Protocol
+
+import numba as nb
+import numpy as np
+from numpy.typing import NDArray
+
+from ..params import VehicleParams
+from ..util.numba_cache import cached_njit
+from .actuators import damper_forces, lag_step, push_commands, woodbury
+from .layout import (
+    A_C,
+    ACC_ACC2,
+    ACC_EFFORT,
+    ACC_HITS,
+    ACC_LIFTOFFS,
+    ACC_POWER,
+    ACC_TIRE_FRONT2,
+    ACC_TIRE_REAR2,
+    C_CMAX,
+    C_CMIN,
+    C_DPREV,
+    C_DT,
+    C_ETA,
+    C_FMAX,
+    C_FULL,
+    C_KTF,
+    C_KTR,
+    C_LIMIT,
+    C_LOAD_F,
+    C_LOAD_R,
+    C_NM,
+    C_NPREV,
+    C_NSUB,
+    C_PREVIEW_INV,
+    C_REWARD,
+    C_SEMI,
+    C_SENSOR_INV,
+    C_TERM,
+    C_VEH,
+    LANE_K,
+    LANE_NLEN,
+    LANE_ROAD,
+    LANES,
+    N_ACC,
+    N_CONST,
+    N_KINV,
+    N_NM,
+    N_SENSORS,
+    N_STATE,
+    N_VEH,
+    OUT_EPISODE_HITS,
+    OUT_EPISODE_LIFTOFFS,
+    OUT_HITS,
+    OUT_LIFTOFFS,
+    OUT_MEAN_ACC2,
+    OUT_MEAN_POWER,
+    OUT_MEAN_TIRE_FRONT2,
+    OUT_MEAN_TIRE_REAR2,
+    OUT_REWARD,
+    OUT_REWARD_TERMS,
+    OUT_T,
+    OUT_TERMINATED,
+    OUT_TRUNCATED,
+    REWARD_TERMS,
+    ROW_ACC,
+    ROW_ACT,
+    ROW_C0,
+    ROW_CMD,
+    ROW_DAMP,
+    ROW_EPISODE,
+    ROW_K0,
+    ROW_KINV,
+    ROW_ROAD,
+    ROW_X,
+    V_F,
+    V_R,
+    V_S,
+    V_T,
+    VEC_DAMPING,
+    VEC_FORCE,
+    VEC_REWARD_VECTOR,
+    VEC_STATE,
+    X_F,
+    X_R,
+    X_S,
+    X_T,
+)
+from .newmark import CONTROL_FASTMATH, _lane_step, newmark_constants, vehicle_constants
+from .sensors import observe
+
+__all__ = ["ControlSettings", "kernel_constants"]
+
+
+class ControlSettings(Protocol):
+    """What the control kernels need to know (the env's ``EnvConfig`` is one)."""
+
+    @property
+    def params(self) -> VehicleParams: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def n_sub(self) -> int: ...
+    @property
+    def actuator(self) -> str: ...
+    @property
+    def max_force(self) -> float: ...
+    @property
+    def c_min(self) -> float: ...
+    @property
+    def c_max(self) -> float: ...
+    @property
+    def actuator_lag(self) -> float: ...
+    @property
+    def travel_limit(self) -> float: ...
+    @property
+    def observation(self) -> str: ...
+    @property
+    def preview_distance(self) -> float: ...
+    @property
+    def n_preview(self) -> int: ...
+    @property
+    def terminate_on_limit(self) -> bool: ...
+    @property
+    def reward_weights(self) -> Sequence[float]: ...
+    @property
+    def reward_scales(self) -> Sequence[float]: ...  # seat_acc, tire_front, tire_rear [SI]
+    @property
+    def sensor_scales(self) -> Sequence[float]: ...  # one per layout.SENSOR_NAMES
+    @property
+    def preview_scale(self) -> float: ...
+
+
+def kernel_constants(cfg: ControlSettings) -> NDArray[np.float64]:
+    """The constant vector (layout.N_CONST,) the control kernels read (cfg validated)."""
+    p = cfg.params
+    c = np.zeros(N_CONST)
+    c[C_VEH:C_VEH + N_VEH] = vehicle_constants(p)
+    c[C_NM:C_NM + N_NM] = newmark_constants(cfg.dt)
+    c[C_KTF], c[C_KTR] = p.k_tf, p.k_tr
+    c[C_LOAD_F], c[C_LOAD_R] = p.static_wheel_loads
+    c[C_NSUB] = cfg.n_sub
+    c[C_SEMI] = 1.0 if cfg.actuator == "semi_active" else 0.0
+    # exp(-dt/lag) of the first-order lag; 0 makes the update F = F_cmd exactly.
+    c[C_ETA] = math.exp(-cfg.dt / cfg.actuator_lag) if cfg.actuator_lag > 0.0 else 0.0
+    c[C_FMAX], c[C_CMIN], c[C_CMAX] = cfg.max_force, cfg.c_min, cfg.c_max
+    c[C_LIMIT] = cfg.travel_limit
+    full = cfg.observation == "full_state"
+    c[C_FULL] = 1.0 if full else 0.0
+    c[C_NPREV] = cfg.n_preview
+    c[C_DPREV] = cfg.preview_distance
+    c[C_PREVIEW_INV] = 1.0 / cfg.preview_scale
+    c[C_TERM] = 1.0 if cfg.terminate_on_limit else 0.0
+    c[C_DT] = cfg.dt
+    # reward factor w / scale^2 per term (the effort term's scale is max_force)
+    scales = (*cfg.reward_scales, cfg.max_force)
+    assert len(scales) == len(REWARD_TERMS)
+    for j, (w, s) in enumerate(zip(cfg.reward_weights, scales, strict=True)):
+        c[C_REWARD + j] = w / (s * s)
+    c[C_SENSOR_INV:C_SENSOR_INV + N_SENSORS] = [1.0 / s for s in cfg.sensor_scales]
+    return c
+
+
+# ------------------------------------------------------------------ compiled lane parts
+
+
+@nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
+def _accumulate(B, d, veh, kt, u_f, u_r, lim):  # pragma: no cover - compiled
+    """Add the post-substep sample of lane d to the interval sums."""
+    W = LANES
+    a, b = veh[7], veh[8]
+    c_tf, c_tr = veh[5], veh[6]
+    k_tf, k_tr, load_f, load_r = kt
+    x_s, x_t, x_f, x_r = B[X_S * W + d], B[X_T * W + d], B[X_F * W + d], B[X_R * W + d]
+    v_s, v_t, v_f, v_r = B[V_S * W + d], B[V_T * W + d], B[V_F * W + d], B[V_R * W + d]
+    acc = B[A_C * W + d]
+    z_f, zd_f = B[ROW_ROAD * W + d], B[(ROW_ROAD + 1) * W + d]
+    z_r, zd_r = B[(ROW_ROAD + 2) * W + d], B[(ROW_ROAD + 3) * W + d]
+    e_f = x_f - z_f  # tire deflections: the signals of eqs. (23)-(24)
+    e_r = x_r - z_r
+    rate_f = v_s - a * v_t - v_f
+    rate_r = v_s + b * v_t - v_r
+    defl_f = x_s - a * x_t - x_f
+    defl_r = x_s + b * x_t - x_r
+    tire_f = load_f + k_tf * (z_f - x_f) + c_tf * (zd_f - v_f)  # total tire force
+    tire_r = load_r + k_tr * (z_r - x_r) + c_tr * (zd_r - v_r)
+    A = ROW_ACC * W + d
+    B[A + ACC_ACC2 * W] += acc * acc
+    B[A + ACC_TIRE_FRONT2 * W] += e_f * e_f
+    B[A + ACC_TIRE_REAR2 * W] += e_r * e_r
+    B[A + ACC_POWER * W] += u_f * rate_f + u_r * rate_r
+    B[A + ACC_EFFORT * W] += 0.5 * (u_f * u_f + u_r * u_r)
+    B[A + ACC_HITS * W] += (1.0 if abs(defl_f) > lim else 0.0) + (1.0 if abs(defl_r) > lim else 0.0)
+    B[A + ACC_LIFTOFFS * W] += (1.0 if tire_f < 0.0 else 0.0) + (1.0 if tire_r < 0.0 else 0.0)
+
+
+@nb.njit(inline="always")
+def _in_step(lanes, lo, nv):  # pragma: no cover - compiled
+    """(sync, road mode, k, last sample) of a block: sync if its lanes read the same samples.
+
+    A block whose lanes are all on the shared road, or all on their own roads, at the
+    same sample (the usual case: episodes in step) reads each substep's inputs as one
+    broadcast or one contiguous run of LANES floats per channel.
+    """
+    mode0, k0, last0 = lanes[lo, LANE_ROAD], lanes[lo, LANE_K], lanes[lo, LANE_NLEN] - 1
+    sync = True
+    for d in range(1, nv):
+        i = lo + d
+        if lanes[i, LANE_ROAD] != mode0 or lanes[i, LANE_K] != k0 or lanes[i, LANE_NLEN] - 1 != last0:
+            sync = False
+    return sync, mode0, k0, last0
+
+
+@nb.njit(inline="always")
+def _gather_road(B, blk, lo, nv, sh, ow, cap, lanes, s, sync, mode0, k0, last0):  # pragma: no cover
+    """This substep's road inputs of every lane into the block's road rows.
+
+    Road tables as flat float32 vectors: shared (cap, 4) -> k 4 + j; own (blocks, cap,
+    4, W) -> ((blk cap + k) 4 + j) W + d, so the lanes of a block sit side by side.
+    The lane loops after this touch B only (no aliasing question, so they vectorise).
+    Past the road's end (stepping after truncation) the last sample holds.
+    """
+    W = LANES
+    if sync and mode0 == 0:
+        o = min(k0 + 1 + s, last0) * 4
+        r0, r1, r2, r3 = sh[o], sh[o + 1], sh[o + 2], sh[o + 3]
+        for d in range(nv):
+            B[ROW_ROAD * W + d] = r0
+            B[(ROW_ROAD + 1) * W + d] = r1
+            B[(ROW_ROAD + 2) * W + d] = r2
+            B[(ROW_ROAD + 3) * W + d] = r3
+    elif sync:
+        o = (blk * cap + min(k0 + 1 + s, last0)) * 4 * W
+        for j in range(4):
+            for d in range(nv):
+                B[(ROW_ROAD + j) * W + d] = ow[o + j * W + d]
+    else:
+        for d in range(nv):
+            i = lo + d
+            kk = min(lanes[i, LANE_K] + 1 + s, lanes[i, LANE_NLEN] - 1)
+            if lanes[i, LANE_ROAD] == 0:
+                o = kk * 4
+                for j in range(4):
+                    B[(ROW_ROAD + j) * W + d] = sh[o + j]
+            else:
+                o = (blk * cap + kk) * 4 * W + d
+                for j in range(4):
+                    B[(ROW_ROAD + j) * W + d] = ow[o + j * W]
+
+
+@nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
+def _semi_active_substep(B, nv, s, veh, nm, kt, eta, lim):  # pragma: no cover - compiled
+    """One substep of the lanes with controlled dampers (the damper forces are u)."""
+    W = LANES
+    a, b, c_tf, c_tr, a1 = veh[7], veh[8], veh[5], veh[6], nm[1]
+    k_tf, k_tr = kt[0], kt[1]
+    for d in range(nv):
+        cf, cr = lag_step(B, d, eta)
+        B[(ROW_DAMP + 1) * W + d] = cf
+        B[(ROW_DAMP + 2) * W + d] = cr
+    if s == 0 or eta > 0.0:  # the damping changed: new K_hat^-1
+        for d in range(nv):
+            woodbury(B, d, a, b, a1)
+    for d in range(nv):
+        F_tf = k_tf * B[ROW_ROAD * W + d] + c_tf * B[(ROW_ROAD + 1) * W + d]  # eq. (13)
+        F_tr = k_tr * B[(ROW_ROAD + 2) * W + d] + c_tr * B[(ROW_ROAD + 3) * W + d]
+        _lane_step(B, d, veh, nm, 0.0, 0.0, F_tf, F_tr)
+        u_f, u_r = damper_forces(B, d, B[(ROW_DAMP + 1) * W + d], B[(ROW_DAMP + 2) * W + d], a, b)
+        _accumulate(B, d, veh, kt, u_f, u_r, lim)
+
+
+@nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
+def _active_substep(B, nv, veh, nm, kt, eta, lim):  # pragma: no cover - compiled
+    """One substep of the lanes with force actuators."""
+    W = LANES
+    a, b, c_tf, c_tr = veh[7], veh[8], veh[5], veh[6]
+    k_tf, k_tr = kt[0], kt[1]
+    for d in range(nv):
+        u_f, u_r = lag_step(B, d, eta)
+        # u_f e_front + u_r e_rear (model.py) plus the road forcing of eq. (13)
+        F_s = u_f + u_r
+        F_th = b * u_r - a * u_f
+        F_tf = k_tf * B[ROW_ROAD * W + d] + c_tf * B[(ROW_ROAD + 1) * W + d] - u_f
+        F_tr = k_tr * B[(ROW_ROAD + 2) * W + d] + c_tr * B[(ROW_ROAD + 3) * W + d] - u_r
+        _lane_step(B, d, veh, nm, F_s, F_th, F_tf, F_tr)
+        _accumulate(B, d, veh, kt, u_f, u_r, lim)
+
+
+@nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
+def _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, obs, out, vec):  # pragma: no cover
+    """Interval means, rewards, counters, per-lane vectors and observations of a block."""
+    W = LANES
+    n_sub = int(c[C_NSUB])
+    inv = 1.0 / n_sub
+    semi = c[C_SEMI] > 0.0
+    a, b = c[C_VEH + 7], c[C_VEH + 8]
+    g_acc, g_f, g_r, g_u = c[C_REWARD], c[C_REWARD + 1], c[C_REWARD + 2], c[C_REWARD + 3]
+    for d in range(nv):
+        i = lo + d
+        k = lanes[i, LANE_K] + n_sub
+        lanes[i, LANE_K] = k
+        n_len = lanes[i, LANE_NLEN]
+        A = ROW_ACC * W + d
+        m_acc2 = B[A + ACC_ACC2 * W] * inv
+        m_ef2 = B[A + ACC_TIRE_FRONT2 * W] * inv
+        m_er2 = B[A + ACC_TIRE_REAR2 * W] * inv
+        m_eff = B[A + ACC_EFFORT * W] * inv
+        hits = B[A + ACC_HITS * W]
+        lifts = B[A + ACC_LIFTOFFS * W]
+        B[ROW_EPISODE * W + d] += hits
+        B[(ROW_EPISODE + 1) * W + d] += lifts
+        r_acc, r_f, r_r, r_u = -g_acc * m_acc2, -g_f * m_ef2, -g_r * m_er2, -g_u * m_eff
+        # out is (N_OUT, n): each scalar one contiguous row for the vector env's infos
+        out[OUT_REWARD, i] = r_acc + r_f + r_r + r_u
+        out[OUT_REWARD_TERMS, i], out[OUT_REWARD_TERMS + 1, i] = r_acc, r_f
+        out[OUT_REWARD_TERMS + 2, i], out[OUT_REWARD_TERMS + 3, i] = r_r, r_u
+        out[OUT_MEAN_ACC2, i], out[OUT_MEAN_TIRE_FRONT2, i], out[OUT_MEAN_TIRE_REAR2, i] = m_acc2, m_ef2, m_er2
+        out[OUT_MEAN_POWER, i] = B[A + ACC_POWER * W] * inv
+        out[OUT_HITS, i], out[OUT_LIFTOFFS, i] = hits, lifts
+        out[OUT_EPISODE_HITS, i] = B[ROW_EPISODE * W + d]
+        out[OUT_EPISODE_LIFTOFFS, i] = B[(ROW_EPISODE + 1) * W + d]
+        out[OUT_T, i] = k * c[C_DT]
+        out[OUT_TRUNCATED, i] = 1.0 if k + n_sub > n_len - 1 else 0.0
+        out[OUT_TERMINATED, i] = 1.0 if (c[C_TERM] > 0.0 and hits + lifts > 0.0) else 0.0
+        # vec is (n, N_VEC): the per-lane vectors, contiguous per lane
+        vec[i, VEC_REWARD_VECTOR], vec[i, VEC_REWARD_VECTOR + 1], vec[i, VEC_REWARD_VECTOR + 2] = -m_acc2, -m_ef2, -m_er2
+        if semi:
+            cf, cr = B[ROW_ACT * W + d], B[(ROW_ACT + 1) * W + d]
+            vec[i, VEC_FORCE], vec[i, VEC_FORCE + 1] = damper_forces(B, d, cf, cr, a, b)
+            vec[i, VEC_DAMPING], vec[i, VEC_DAMPING + 1] = cf, cr
+        else:
+            vec[i, VEC_FORCE], vec[i, VEC_FORCE + 1] = B[ROW_ACT * W + d], B[(ROW_ACT + 1) * W + d]
+            vec[i, VEC_DAMPING] = B[(ROW_DAMP + 1) * W + d]  # the passive dampers
+            vec[i, VEC_DAMPING + 1] = B[(ROW_DAMP + 2) * W + d]
+        for j in range(10):
+            vec[i, VEC_STATE + j] = B[(ROW_X + j) * W + d]
+        observe(B, blk, d, c, shared, own, lanes[i, LANE_ROAD], k, n_len, vdt[i], obs, i)
+
+
+@nb.njit(fastmath=CONTROL_FASTMATH)
+def _block(B, blk, c, shared, own, lanes, vdt, actions, queue, slot_w, slot_r, obs, out, vec):  # pragma: no cover
+    """One lane block through one control interval (the body of the prange)."""
+    W = LANES
+    lo = blk * W
+    nv = min(W, lanes.shape[0] - lo)
+    veh = (c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9])
+    nm = (c[10], c[11], c[12], c[13], c[14], c[15], c[16], c[17])
+    kt = (c[C_KTF], c[C_KTR], c[C_LOAD_F], c[C_LOAD_R])
+    semi = c[C_SEMI] > 0.0
+    eta, lim = c[C_ETA], c[C_LIMIT]
+    push_commands(B, lo, nv, actions, queue, slot_w, slot_r, semi, c[C_FMAX], c[C_CMIN], c[C_CMAX])
+    for r in range(ROW_ACC, ROW_ACC + N_ACC):
+        for d in range(nv):
+            B[r * W + d] = 0.0
+    sh = shared.reshape(-1)
+    ow = own.reshape(-1)
+    cap = own.shape[1]
+    sync, mode0, k0, last0 = _in_step(lanes, lo, nv)
+    for s in range(int(c[C_NSUB])):
+        _gather_road(B, blk, lo, nv, sh, ow, cap, lanes, s, sync, mode0, k0, last0)
+        if semi:
+            _semi_active_substep(B, nv, s, veh, nm, kt, eta, lim)
+        else:
+            _active_substep(B, nv, veh, nm, kt, eta, lim)
+    _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, obs, out, vec)
+
+
+@nb.njit(inline="always")
+def _first_bad_action(actions):  # pragma: no cover - compiled
+    for i in range(actions.shape[0]):
+        for j in range(actions.shape[1]):
+            if not math.isfinite(actions[i, j]):
+                return i
+    return -1
+
+
+@nb.njit(inline="always")
+def _slots(actions, queue, head):  # pragma: no cover - compiled
+    """(first lane with a non-finite action or -1, delay-line slot to write, slot to read)."""
+    depth = queue.shape[1]
+    # the read slot holds the command written `delay` steps ago
+    return _first_bad_action(actions), head % depth, (head + 1) % depth
+
+
+@cached_njit(parallel=True)
+def interval_parallel(Bs, c, shared, own, lanes, vdt, actions, queue, head, obs, out, vec):  # pragma: no cover
+    """Every lane block through one control interval (prange over blocks); -1 or a bad lane."""
+    bad, slot_w, slot_r = _slots(actions, queue, head)
+    if bad >= 0:
+        return bad
+    for blk in nb.prange(Bs.shape[0]):
+        _block(Bs[blk], blk, c, shared, own, lanes, vdt, actions, queue, slot_w, slot_r, obs, out, vec)
+    return -1
+
+
+@cached_njit()
+def interval_serial(Bs, c, shared, own, lanes, vdt, actions, queue, head, obs, out, vec):  # pragma: no cover
+    """:func:`interval_parallel` on one thread (small batches; the same bits). A separate
+    function, not a second build of one: Numba's cache index would not tell the two apart."""
+    bad, slot_w, slot_r = _slots(actions, queue, head)
+    if bad >= 0:
+        return bad
+    for blk in range(Bs.shape[0]):
+        _block(Bs[blk], blk, c, shared, own, lanes, vdt, actions, queue, slot_w, slot_r, obs, out, vec)
+    return -1
+
+
+@cached_njit()
+def reset_lanes(Bs, c, shared, own, lanes, vdt, queue, idx, S0, cmd0, obs):  # pragma: no cover
+    """Put lanes idx at rest (state S0[:, m]) at sample 0 of their road; observe them."""
+    W = LANES
+    semi = c[C_SEMI] > 0.0
+    for m in range(idx.shape[0]):
+        i = idx[m]
+        blk, d = i // W, i % W
+        B = Bs[blk]
+        for r in range(N_STATE):
+            B[(ROW_X + r) * W + d] = S0[r, m]
+        for j in range(2):
+            B[(ROW_ACT + j) * W + d] = cmd0[j]
+            B[(ROW_CMD + j) * W + d] = cmd0[j]
+            # semi-active: the reset damping; active: the passive dampers stay
+            B[(ROW_DAMP + 1 + j) * W + d] = cmd0[j] if semi else B[(ROW_C0 + j) * W + d]
+            for q in range(queue.shape[1]):
+                queue[i, q, j] = cmd0[j]
+        if semi:
+            woodbury(B, d, c[C_VEH + 7], c[C_VEH + 8], c[C_NM + 1])
+        else:
+            for r in range(N_KINV):
+                B[(ROW_KINV + r) * W + d] = B[(ROW_K0 + r) * W + d]
+        mode = lanes[i, LANE_ROAD]
+        for j in range(4):
+            B[(ROW_ROAD + j) * W + d] = shared[0, j] if mode == 0 else own[blk, 0, j, d]
+        for r in range(ROW_ACC, ROW_ACC + N_ACC):
+            B[r * W + d] = 0.0
+        B[ROW_EPISODE * W + d] = 0.0
+        B[(ROW_EPISODE + 1) * W + d] = 0.0
+        lanes[i, LANE_K] = 0
+        observe(B, blk, d, c, shared, own, mode, 0, lanes[i, LANE_NLEN], vdt[i], obs, m)
+
+
+@cached_njit()
+def set_coefficients(Bs, idx, coef):  # pragma: no cover - compiled
+    """Passive K_hat^-1 and dampers of lanes idx (coef (N_COEF, m), newmark.lane_coefficients)."""
+    W = LANES
+    for m in range(idx.shape[0]):
+        i = idx[m]
+        B = Bs[i // W]
+        d = i % W
+        for r in range(N_KINV):
+            B[(ROW_KINV + r) * W + d] = coef[r, m]
+            B[(ROW_K0 + r) * W + d] = coef[r, m]
+        for r in range(3):
+            B[(ROW_DAMP + r) * W + d] = coef[N_KINV + r, m]
+        B[ROW_C0 * W + d] = coef[N_KINV + 1, m]
+        B[(ROW_C0 + 1) * W + d] = coef[N_KINV + 2, m]
+
+
+@cached_njit()
+def gather_states(Bs, n_lanes, out):  # pragma: no cover - compiled
+    """x, v, a of every lane into out (n, 15)."""
+    W = LANES
+    for i in range(n_lanes):
+        B = Bs[i // W]
+        d = i % W
+        for r in range(N_STATE):
+            out[i, r] = B[(ROW_X + r) * W + d]

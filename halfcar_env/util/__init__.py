@@ -1,0 +1,1 @@
+"""Shared plumbing below everything else: validators, atomic I/O, Dask, the Numba cache."""
