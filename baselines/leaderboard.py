@@ -20,9 +20,7 @@ in-process is the default. The results do not depend on the choice.
 
 from __future__ import annotations
 
-import argparse
-import contextlib
-import os
+import shutil
 import sys
 import time
 from collections.abc import Sequence
@@ -30,7 +28,9 @@ from pathlib import Path
 from typing import Any
 
 import halfcar_env
-from halfcar_env.util.io import atomic_write_bytes
+from halfcar_env.util.cli import OneLineArgumentParser, int_option
+from halfcar_env.util.io import OutputDirectoryError, check_output_path, remove_leftovers, write_file_set
+from halfcar_env.util.lock import OutputLock, OutputLockedError
 
 from . import evaluate
 from .controllers import Controller, Passive
@@ -48,35 +48,21 @@ class LeaderboardError(ValueError):
     """Bad input to the leaderboard (the message says what and how to fix it)."""
 
 
-def _check_out(out: Path) -> None:
-    """``out`` is a writable directory or can be created (nothing is created now)."""
-    if out.exists():
-        if not out.is_dir():
-            raise LeaderboardError(f"--out {out} exists and is not a directory")
-        if not os.access(out, os.W_OK | os.X_OK):
-            raise LeaderboardError(f"--out {out} is not writable")
-        return
-    parent = out.parent
-    while not parent.exists() and parent != parent.parent:
-        parent = parent.parent
-    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
-        raise LeaderboardError(f"--out {out} cannot be created ({parent} is not a writable directory)")
+def _check_out(out: Path, overwrite: bool) -> None:
+    """``out`` is (or can become) a writable directory holding no leaderboard, unless ``overwrite``."""
+    try:
+        check_output_path(out)
+    except OutputDirectoryError as exc:
+        raise LeaderboardError(f"--out: {exc}") from None
+    existing = [n for n in OUTPUT_FILES if (out / n).exists()]
+    if existing and not overwrite:
+        raise LeaderboardError(f"--out {out} already holds a leaderboard ({', '.join(existing)}); "
+                               f"pass --overwrite to replace it, or choose another --out")  # fmt: skip
 
 
 def _write_all(out: Path, files: dict[str, bytes]) -> None:
-    """Write every file atomically; if one fails, remove those this call wrote."""
-    out.mkdir(parents=True, exist_ok=True)
-    done: list[Path] = []
-    try:
-        for name in OUTPUT_FILES:
-            if name in files:
-                atomic_write_bytes(out / name, files[name])
-                done.append(out / name)
-    except BaseException:
-        for p in done:
-            with contextlib.suppress(OSError):
-                p.unlink()
-        raise
+    """Replace the leaderboard set in ``out``: all new files or, on any failure, all old ones."""
+    write_file_set(out, {n: files[n] for n in OUTPUT_FILES if n in files}, remove=OUTPUT_FILES)
 
 
 def run_leaderboard(suite: Suite, controllers: Sequence[Controller], *, client: Any = None,
@@ -130,7 +116,7 @@ def run_leaderboard(suite: Suite, controllers: Sequence[Controller], *, client: 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """CLI entry point; returns the exit status."""
-    ap = argparse.ArgumentParser(
+    ap = OneLineArgumentParser(
         prog="python -m baselines.leaderboard",
         description="Score policies against the passive car on a benchmark suite of HalfCarRoad-v0 scenarios.",
         epilog="policies: passive, skyhook[-onoff], groundhook[-onoff], hybrid[-onoff], lqr, lqr-preview, "
@@ -142,22 +128,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--suite", required=True, help="quick, standard, or a path to a suite .yaml")
     ap.add_argument("--policies", default="passive,skyhook,groundhook,hybrid,lqr",
                     help="comma-separated policy specs (see baselines.policies)")
-    ap.add_argument("--out", required=True, help="output directory")
+    ap.add_argument("--out", required=True, help="output directory (locked while the leaderboard runs)")
+    ap.add_argument("--overwrite", action="store_true", help="replace a leaderboard already in --out")
     g = ap.add_mutually_exclusive_group()
-    g.add_argument("--workers", type=int, default=None, help="run on a Dask LocalCluster of N workers")
+    g.add_argument("--workers", type=int_option("--workers", 1), default=None,
+                   help="run on a Dask LocalCluster of N workers")
     g.add_argument("--scheduler", default=None, help="run on the Dask cluster at this address")
     ap.add_argument("--split", choices=("all", "public", "held_out"), default="all",
                     help="seed sets to run (default: all; held-out results are reported separately)")
-    ap.add_argument("--chunk", type=int, default=4, help="episodes per Dask task")
+    ap.add_argument("--chunk", type=int_option("--chunk", 1), default=4, help="episodes per Dask task")
     ap.add_argument("--no-plots", action="store_true", help="skip scores.png, psd.png, traces.png")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     try:
-        if args.workers is not None and args.workers < 1:
-            raise LeaderboardError(f"--workers must be >= 1, got {args.workers}")
-        if args.chunk < 1:
-            raise LeaderboardError(f"--chunk must be >= 1, got {args.chunk}")
+        if args.workers is not None and args.scheduler is not None:
+            raise LeaderboardError("pass --workers or --scheduler, not both")
         suite = load_suite(args.suite)
         splits = None if args.split == "all" else [args.split]
         if splits and splits[0] not in suite.seeds:
@@ -165,23 +151,32 @@ def main(argv: Sequence[str] | None = None) -> int:
         specs = [s.strip() for s in args.policies.split(",") if s.strip()]
         controllers = make_policies(specs)
         out = Path(args.out)
-        _check_out(out)
+        _check_out(out, args.overwrite)
     except (SuiteError, PolicyError, LeaderboardError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    created = not out.exists()
+    out.mkdir(parents=True, exist_ok=True)
     try:
-        from halfcar_env.util.distributed import dask_client
+        with OutputLock(out, "leaderboard"):
+            remove_leftovers(out)
+            _check_out(out, args.overwrite)  # again, now that no other run can change it
+            from halfcar_env.util.distributed import dask_client
 
-        with dask_client(workers=args.workers, scheduler=args.scheduler) as client:
-            files = run_leaderboard(suite, controllers, client=client, splits=splits, plots=not args.no_plots,
-                                    chunk=args.chunk, progress=not args.no_progress, specs=specs)  # fmt: skip
-        _write_all(out, files)
-    except LeaderboardError as exc:
+            with dask_client(workers=args.workers, scheduler=args.scheduler) as client:
+                files = run_leaderboard(suite, controllers, client=client, splits=splits, plots=not args.no_plots,
+                                        chunk=args.chunk, progress=not args.no_progress, specs=specs)  # fmt: skip
+            _write_all(out, files)
+    except (LeaderboardError, OutputLockedError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    except Exception as exc:  # report, leave no partial output, non-zero exit
-        print(f"error: the leaderboard failed, no files written: {type(exc).__name__}: {exc}", file=sys.stderr)
+    except Exception as exc:  # report, leave the previous leaderboard as it was, non-zero exit
+        print(f"error: the leaderboard failed, no files written (a previous leaderboard in {out} is intact): "
+              f"{type(exc).__name__}: {exc}", file=sys.stderr)  # fmt: skip
         return 1
+    finally:
+        if created and not any(p.name in OUTPUT_FILES for p in out.iterdir()):
+            shutil.rmtree(out, ignore_errors=True)
     print(files["leaderboard.md"].decode())
     print(f"wrote {', '.join(n for n in OUTPUT_FILES if n in files)} to {out} in {time.perf_counter() - t0:.1f} s")
     return 0

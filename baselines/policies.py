@@ -150,7 +150,6 @@ class LearnedPolicy(Controller):
 def _load_learned(algo: str, path: Path) -> tuple[Any, Any, dict[str, Any], Path]:
     """(model, (mean, var, clip, eps) or None, config, model path); PolicyError on any problem."""
     import pickle
-    import zipfile
 
     import stable_baselines3 as sb3
 
@@ -170,10 +169,10 @@ def _load_learned(algo: str, path: Path) -> tuple[Any, Any, dict[str, Any], Path
     Algo = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
     try:
         model = Algo.load(model_path, device="cpu")
-    except (zipfile.BadZipFile, EOFError, KeyError, ValueError, RuntimeError, pickle.UnpicklingError,
-            OSError, TypeError, AttributeError) as exc:  # fmt: skip
+    except Exception as exc:  # any failure to unpickle or rebuild means a corrupt or foreign file
+        detail = str(exc).strip().splitlines()[0][:200] if str(exc).strip() else ""
         raise PolicyError(f"{algo}: cannot load model {model_path} (corrupt or not a {algo.upper()} "
-                          f"model): {type(exc).__name__}: {exc}") from None  # fmt: skip
+                          f"model): {type(exc).__name__}{': ' + detail if detail else ''}") from None  # fmt: skip
     obs_rms = None
     vn_path = folder / "vecnormalize.pkl"
     if vn_path.is_file():
@@ -184,7 +183,7 @@ def _load_learned(algo: str, path: Path) -> tuple[Any, Any, dict[str, Any], Path
             obs_rms = (np.asarray(rms.mean, dtype=np.float64), np.asarray(rms.var, dtype=np.float64),
                        float(vn.clip_obs), float(vn.epsilon)) if vn.norm_obs else None  # fmt: skip
         except Exception as exc:  # any unpickling failure means a corrupt file
-            raise PolicyError(f"{algo}: corrupt normalisation statistics {vn_path}: {type(exc).__name__}: {exc}") from None
+            raise PolicyError(f"{algo}: corrupt normalisation statistics {vn_path}: {type(exc).__name__}") from None
     elif config.get("normalize"):
         raise PolicyError(f"{algo}: {model_path} was trained with VecNormalize but {vn_path} is missing")
     return model, obs_rms, config, model_path

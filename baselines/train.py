@@ -7,7 +7,8 @@ Hyperparameters come from ``baselines/hyperparams/<algo>.yml`` (rl-zoo3 format,
 entry ``HalfCarRoad-v0``; ``--hyperparams FILE`` picks another). Observations are
 normalised by ``VecNormalize``; its statistics are saved next to the model.
 
-Outputs in ``--out`` (written at the end, each file atomically):
+Outputs in ``--out`` (written at the end as one set: a failure leaves a previous set
+complete; the directory is locked while training):
 
 * ``model.zip`` -- the SB3 model (a pickle-bearing zip: load only trusted files);
 * ``vecnormalize.pkl`` -- the observation-normalisation statistics (pickle);
@@ -18,13 +19,10 @@ Outputs in ``--out`` (written at the end, each file atomically):
 
 from __future__ import annotations
 
-import argparse
 import ast
 import json
-import os
 import platform
 import sys
-import tempfile
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
@@ -36,10 +34,15 @@ import yaml
 __all__ = ["ALGOS", "HYPERPARAM_DIR", "TrainConfig", "load_hyperparams", "main", "parse_env_kwargs", "train"]
 
 from halfcar_env import ENV_ID
+from halfcar_env.util.cli import OneLineArgumentParser, int_option
+from halfcar_env.util.io import OutputDirectoryError, check_output_path, remove_leftovers, write_file_set
+from halfcar_env.util.lock import OutputLock, OutputLockedError
+from halfcar_env.util.memory import check_memory
+from halfcar_env.util.validate import choice, integer
 HYPERPARAM_DIR = Path(__file__).resolve().parent / "hyperparams"
 ALGOS = ("ppo", "sac", "td3")
 # rl-zoo3 keys that configure the run rather than the algorithm's constructor.
-_RUN_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "noise_type", "noise_std")
+_RUN_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "noise_type", "noise_std", "env_wrapper")
 
 
 @dataclass(frozen=True)
@@ -162,13 +165,62 @@ def _normalize_kwargs(value: Any) -> dict[str, Any] | None:
 # ----------------------------------------------------------------------- training
 
 
-def _atomic_move(src: Path, dst: Path) -> None:
-    os.replace(src, dst)
+#: Files a training run writes (the set is replaced as a whole).
+OUTPUT_FILES = ("model.zip", "vecnormalize.pkl", "config.json")
+MAX_N_ENVS = 1024
+MAX_SEED = 2**32 - 1  # SB3 seeds numpy's legacy RandomState and torch with it
+
+
+def validate(cfg: TrainConfig) -> TrainConfig:
+    """Check a training run completely before anything is created (ValueError)."""
+    from halfcar_env.envs.config import EnvConfig
+
+    choice("--algo", cfg.algo, ALGOS)
+    integer("--timesteps", cfg.timesteps, low=1, high=10**10)
+    integer("--seed", cfg.seed, low=0, high=MAX_SEED)
+    n_envs = cfg.hyperparams.get("n_envs", 1)
+    integer("n_envs", n_envs, low=1, high=MAX_N_ENVS)
+    try:
+        EnvConfig.from_kwargs(**dict(cfg.env_kwargs))
+    except ValueError as exc:
+        raise ValueError(f"--env-kwargs: {exc}") from None
+    check_memory(n_envs * 1.0e6, f"{n_envs} training envs")
+    return cfg
 
 
 def train(cfg: TrainConfig, out: str | Path, *, progress_bar: bool = True, tensorboard: bool = False,
-          verbose: int = 0) -> Path:  # fmt: skip
-    """Train, then save model, normalisation statistics and config into ``out``."""
+          verbose: int = 0, overwrite: bool = False) -> Path:  # fmt: skip
+    """Train, then save model, normalisation statistics and config into ``out``.
+
+    Everything is validated first; ``out`` is then created and locked for the run. The
+    files are written as one set at the end (a failure leaves a previous run's set
+    complete), and leftovers of a killed run are removed first.
+    """
+    validate(cfg)
+    path = check_output_path(out)
+    existing = [n for n in OUTPUT_FILES if (path / n).exists()]
+    if existing and not overwrite:
+        raise ValueError(f"--out {path} already holds a trained model ({', '.join(existing)}); "
+                         f"pass --overwrite to replace it, or choose another --out")  # fmt: skip
+    created = not path.exists()
+    path.mkdir(parents=True, exist_ok=True)
+    try:
+        with OutputLock(path, "training run"):
+            remove_leftovers(path)
+            files = _train_files(cfg, path, progress_bar=progress_bar, tensorboard=tensorboard, verbose=verbose)
+            write_file_set(path, files, remove=OUTPUT_FILES)
+    except BaseException:
+        if created and not any(path.iterdir()):
+            path.rmdir()
+        raise
+    return path
+
+
+def _train_files(cfg: TrainConfig, out: Path, *, progress_bar: bool, tensorboard: bool, verbose: int) -> dict[str, bytes]:
+    """Run the training; the saved files as bytes."""
+    import io
+    import pickle
+
     import gymnasium as gym
     import stable_baselines3 as sb3
     import torch
@@ -177,18 +229,12 @@ def train(cfg: TrainConfig, out: str | Path, *, progress_bar: bool = True, tenso
 
     import halfcar_env
 
-    if cfg.algo not in ALGOS:
-        raise ValueError(f"unknown algo {cfg.algo!r}; choose one of {', '.join(ALGOS)}")
-    if cfg.timesteps < 1:
-        raise ValueError(f"--timesteps must be >= 1, got {cfg.timesteps}")
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     hp = dict(cfg.hyperparams)
     n_envs = int(hp.get("n_envs", 1))
     env_kwargs = dict(cfg.env_kwargs)
-    gym.make(ENV_ID, **env_kwargs).close()  # fail fast on a bad env kwarg
     torch.set_num_threads(1)  # small MLPs: threads cost more than they give on 2 cores
-    venv = make_vec_env(ENV_ID, n_envs=n_envs, seed=cfg.seed, env_kwargs=env_kwargs)
+    venv = make_vec_env(ENV_ID, n_envs=n_envs, seed=cfg.seed, env_kwargs=env_kwargs,
+                        wrapper_class=env_wrapper(hp.get("env_wrapper")))  # fmt: skip
     norm = _normalize_kwargs(hp.get("normalize"))
     if norm is not None:
         venv = VecNormalize(venv, gamma=float(hp.get("gamma", 0.99)), **norm)
@@ -200,54 +246,67 @@ def train(cfg: TrainConfig, out: str | Path, *, progress_bar: bool = True, tenso
     t0 = time.perf_counter()
     model.learn(total_timesteps=cfg.timesteps, progress_bar=progress_bar)
     wall = time.perf_counter() - t0
-
-    # Save into temporaries in ``out`` first, then rename: a crash never leaves a
-    # half-written model next to a config that claims it is complete.
-    with tempfile.TemporaryDirectory(dir=out, prefix=".train-") as tmp:
-        tmpd = Path(tmp)
-        model.save(tmpd / "model.zip")
-        if isinstance(venv, VecNormalize):
-            venv.save(str(tmpd / "vecnormalize.pkl"))
-        record = {
-            **asdict(cfg),
-            "env_id": ENV_ID,
-            "normalize": norm,
-            "n_envs": n_envs,
-            "wall_time_s": round(wall, 2),
-            "steps_per_s": round(cfg.timesteps / wall, 1),
-            "versions": {
-                "halfcar_env": halfcar_env.__version__,
-                "stable_baselines3": sb3.__version__,
-                "torch": torch.__version__,
-                "gymnasium": gym.__version__,
-                "python": platform.python_version(),
-            },
-        }
-        (tmpd / "config.json").write_text(json.dumps(record, indent=2, default=str) + "\n", encoding="utf-8")
-        for name in ("model.zip", "vecnormalize.pkl", "config.json"):
-            if (tmpd / name).exists():
-                _atomic_move(tmpd / name, out / name)
+    buf = io.BytesIO()
+    model.save(buf)
+    files = {"model.zip": buf.getvalue()}
+    if isinstance(venv, VecNormalize):
+        files["vecnormalize.pkl"] = pickle.dumps(venv)  # what VecNormalize.save writes
+    record = {
+        **asdict(cfg),
+        "env_id": ENV_ID,
+        "normalize": norm,
+        "n_envs": n_envs,
+        "wall_time_s": round(wall, 2),
+        "steps_per_s": round(cfg.timesteps / wall, 1),
+        "versions": {
+            "halfcar_env": halfcar_env.__version__,
+            "stable_baselines3": sb3.__version__,
+            "torch": torch.__version__,
+            "gymnasium": gym.__version__,
+            "python": platform.python_version(),
+        },
+    }
+    files["config.json"] = (json.dumps(record, indent=2, default=str) + "\n").encode()
     venv.close()
-    return out
+    return files
+
+
+def env_wrapper(spec: Any) -> Any:
+    """rl-zoo3's ``env_wrapper`` hyperparameter as a ``wrapper_class`` for ``make_vec_env``.
+
+    Formats (rl-zoo3's): a dotted class name, a list of them, or list items
+    ``{dotted.Class: {kwarg: value}}``; None means no wrapper.
+    """
+    if spec is None:
+        return None
+    from rl_zoo3.utils import get_wrapper_class
+
+    try:
+        return get_wrapper_class({"env_wrapper": spec})
+    except (ImportError, AttributeError, ValueError, TypeError) as exc:
+        raise ValueError(f"env_wrapper {spec!r} cannot be loaded: {type(exc).__name__}: {exc}") from None
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """CLI entry point; returns the exit status."""
-    ap = argparse.ArgumentParser(
+    ap = OneLineArgumentParser(
         prog="python -m baselines.train",
         description="Train a stable-baselines3 agent on HalfCarRoad-v0; saves model.zip, vecnormalize.pkl, config.json.",
     )
     ap.add_argument("--algo", required=True, choices=ALGOS)
-    ap.add_argument("--timesteps", type=int, default=None, help="total env steps (default: n_timesteps of the YAML)")
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--out", required=True, help="output directory")
+    ap.add_argument("--timesteps", type=int_option("--timesteps", 1), default=None,
+                    help="total env steps (default: n_timesteps of the YAML)")
+    ap.add_argument("--seed", type=int_option("--seed", 0, MAX_SEED), default=0)
+    ap.add_argument("--out", required=True, help="output directory (locked while training)")
+    ap.add_argument("--overwrite", action="store_true", help="replace a model already in --out")
     ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE",
                     help="env kwargs for gym.make('HalfCarRoad-v0', ...), values parsed as YAML")
     ap.add_argument("--hyperparams", default=None, help="rl-zoo3-style YAML (default: baselines/hyperparams/ALGO.yml)")
-    ap.add_argument("--n-envs", type=int, default=None, help="override n_envs of the YAML")
+    ap.add_argument("--n-envs", type=int_option("--n-envs", 1, MAX_N_ENVS), default=None,
+                    help="override n_envs of the YAML")
     ap.add_argument("--tensorboard", action="store_true", help="write TensorBoard logs to OUT/tensorboard")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
-    ap.add_argument("--verbose", type=int, default=0, help="SB3 verbosity (0, 1, 2)")
+    ap.add_argument("--verbose", type=int_option("--verbose", 0, 2), default=0, help="SB3 verbosity (0, 1, 2)")
     args = ap.parse_args(argv)
     try:
         hp, hp_file = load_hyperparams(args.algo, args.hyperparams)
@@ -258,8 +317,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                           env_kwargs=parse_env_kwargs(args.env_kwargs), hyperparams=hp,
                           hyperparams_file=hp_file)  # fmt: skip
         out = train(cfg, args.out, progress_bar=not args.no_progress, tensorboard=args.tensorboard,
-                    verbose=args.verbose)  # fmt: skip
-    except (ValueError, TypeError, KeyError) as exc:
+                    verbose=args.verbose, overwrite=args.overwrite)  # fmt: skip
+    except (ValueError, TypeError, KeyError, OutputDirectoryError, OutputLockedError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     print(f"saved {out / 'model.zip'}")

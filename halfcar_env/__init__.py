@@ -8,6 +8,7 @@ imports no gymnasium; the Gymnasium layer (envs/) sits on top of it and register
 from __future__ import annotations
 
 from . import metrics
+from .envs.registration import ENV_ID
 from .metrics import EpisodeMetrics
 from .model import (
     actuator_matrix,
@@ -31,7 +32,6 @@ from .params import (
     design_to_unit,
 )
 from .road import DEFAULT_BAND, ISO8608_LIMITS, ROAD_CLASSES, Road, RoadInputs
-from .envs.registration import ENV_ID
 from .simulate import PAPER_SPEED, SimulationResult, evaluate_designs, simulate
 from .spectral import frequency_response, spectral_objectives
 

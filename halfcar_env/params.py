@@ -54,6 +54,11 @@ PAPER_OBJECTIVES: Final[dict[str, tuple[float, float, float]]] = {
     "D": (0.03240, 0.00162, 0.00117),
 }
 
+#: Designs must stay within this factor of the box of eqs. (25)-(30) even when the
+#: bounds are not enforced (``check_bounds=False``): far outside it the responses
+#: overflow float64 or the time step cannot resolve the model.
+PLAUSIBLE_FACTOR: Final[float] = 100.0
+
 #: A documented mid-range passive design: the centre of the design box.
 DEFAULT_DESIGN: Final[NDArray[np.float64]] = 0.5 * (DESIGN_LOWER + DESIGN_UPPER)
 DEFAULT_DESIGN.flags.writeable = False
@@ -141,7 +146,12 @@ def as_design_array(designs: ArrayLike, *, check_bounds: bool = True) -> NDArray
     A single design of shape (6,) becomes (1, 6). Raises ``ValueError`` for a wrong
     shape, a non-finite entry, or (with ``check_bounds``) a value outside eqs. (25)-(30).
     """
-    X = np.asarray(designs, dtype=np.float64)
+    if np.iscomplexobj(designs):
+        raise ValueError("designs must be real numbers, got complex values")
+    try:
+        X = np.asarray(designs, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"designs must be numbers [k_s, c_s, k_f, c_f, k_r, c_r] (eq. 19), got {designs!r}") from None
     if X.ndim == 1:
         X = X[None, :]
     if X.ndim != 2 or X.shape[1] != 6:
@@ -157,14 +167,17 @@ def as_design_array(designs: ArrayLike, *, check_bounds: bool = True) -> NDArray
         raise ValueError(f"design {i} has a non-finite {DESIGN_NAMES[j]} = {X[i, j]!r}")
     if check_bounds:
         tol = 1e-9 * (DESIGN_UPPER - DESIGN_LOWER)
-        low = X < DESIGN_LOWER - tol
-        high = X > DESIGN_UPPER + tol
-        if low.any() or high.any():
-            i, j = np.argwhere(low | high)[0]
-            raise ValueError(
-                f"design {i}: {DESIGN_NAMES[j]} = {X[i, j]:g} {DESIGN_UNITS[j]} is outside "
-                f"the bounds of eqs. (25)-(30), [{DESIGN_LOWER[j]:g}, {DESIGN_UPPER[j]:g}]"
-            )
+        lower, upper, what = DESIGN_LOWER - tol, DESIGN_UPPER + tol, "the bounds of eqs. (25)-(30)"
+    else:
+        lower, upper = DESIGN_LOWER / PLAUSIBLE_FACTOR, DESIGN_UPPER * PLAUSIBLE_FACTOR
+        what = f"the plausible range ({PLAUSIBLE_FACTOR:g}x the box of eqs. 25-30)"
+    bad = (X < lower) | (X > upper)
+    if bad.any():
+        i, j = np.argwhere(bad)[0]
+        raise ValueError(
+            f"design {i}: {DESIGN_NAMES[j]} = {X[i, j]:g} {DESIGN_UNITS[j]} is outside "
+            f"{what}, [{lower[j]:g}, {upper[j]:g}]"
+        )
     return np.ascontiguousarray(X)
 
 

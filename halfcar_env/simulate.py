@@ -25,8 +25,8 @@ from .kernels import newmark
 from .metrics import EpisodeMetrics, episode_metrics, paper_objectives
 from .model import equilibrium_state, natural_frequencies
 from .params import DT_RANGE, SPEED_RANGE, VehicleParams, as_design_array, as_params
-from .util.validate import real
 from .road import Road, RoadInputs
+from .util.validate import real
 
 PAPER_SPEED = 24.4  # [m/s] section 4.3
 DEFAULT_DT = 1e-3  # [s] (NOTES item 8: resolves the ~70 Hz input and ~13 Hz wheel hop)

@@ -46,6 +46,8 @@ __all__ = [
 
 #: Bumped whenever the pickled layout changes incompatibly.
 CHECKPOINT_FORMAT = 1
+#: Keys of a checkpoint's payload (all required).
+_PAYLOAD_KEYS = ("format", "settings", "generation", "versions", "algorithm")
 CHECKPOINT_NAME = "checkpoint.pkl"
 #: Human-readable settings of the study in a directory, written when it starts.
 STUDY_NAME = "study.json"
@@ -101,7 +103,12 @@ def save_checkpoint(path: str | Path, settings: StudySettings, algorithm: Any, g
 
 
 def load_checkpoint(path: str | Path) -> Checkpoint:
-    """Read a checkpoint written by :func:`save_checkpoint` (trusted files only: pickle)."""
+    """Read a checkpoint written by :func:`save_checkpoint` (trusted files only: pickle).
+
+    The payload's schema is checked key by key (format, settings with every field,
+    generation, versions, an NSGA-II algorithm whose recorder agrees with the
+    generation); any mismatch is one :class:`CheckpointError` line.
+    """
     p = Path(path)
     try:
         with open(p, "rb") as f:
@@ -110,16 +117,46 @@ def load_checkpoint(path: str | Path) -> Checkpoint:
         raise
     except Exception as exc:  # truncated, foreign or incompatible pickle
         raise CheckpointError(f"cannot read checkpoint {str(p)!r}: {type(exc).__name__}: {exc}") from None
+    return _checked(payload, p)
+
+
+def _checked(payload: Any, p: Path) -> Checkpoint:
+    where = f"checkpoint {str(p)!r}"
     if not isinstance(payload, dict) or payload.get("format") != CHECKPOINT_FORMAT:
         found = payload.get("format") if isinstance(payload, dict) else type(payload).__name__
-        raise CheckpointError(
-            f"{str(p)!r} is not a format-{CHECKPOINT_FORMAT} nsga2_study checkpoint (found {found!r})"
-        )
+        raise CheckpointError(f"{str(p)!r} is not a format-{CHECKPOINT_FORMAT} nsga2_study checkpoint (found {found!r})")
+    missing = sorted(set(_PAYLOAD_KEYS) - set(payload))
+    if missing:
+        raise CheckpointError(f"{where} lacks {', '.join(missing)}: it was not written by this version")
     try:
-        settings = StudySettings.from_dict(payload["settings"])
+        settings = StudySettings.from_dict(payload["settings"], complete=True)
     except (KeyError, TypeError, ValueError) as exc:
-        raise CheckpointError(f"checkpoint {str(p)!r} has invalid settings: {exc}") from None
-    return Checkpoint(settings, int(payload["generation"]), payload["algorithm"], dict(payload["versions"]))
+        raise CheckpointError(f"{where} has invalid settings: {exc}") from None
+    generation, versions, algorithm = payload["generation"], payload["versions"], payload["algorithm"]
+    if isinstance(generation, bool) or not isinstance(generation, int) or generation < 0:
+        raise CheckpointError(f"{where}: generation must be an int >= 0, got {generation!r}")
+    if not isinstance(versions, dict) or not all(isinstance(v, str) for v in versions.values()):
+        raise CheckpointError(f"{where}: versions must be a dict of version strings, got {versions!r}")
+    ours = _versions()
+    if versions.get("pymoo") != ours["pymoo"]:
+        raise CheckpointError(f"{where} was written with pymoo {versions.get('pymoo')!r}, this is pymoo "
+                              f"{ours['pymoo']}: a resume would not continue the same run")  # fmt: skip
+    _check_algorithm(algorithm, generation, where)
+    return Checkpoint(settings, generation, algorithm, dict(versions))
+
+
+def _check_algorithm(algorithm: Any, generation: int, where: str) -> None:
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+
+    from .study import GenerationRecorder
+
+    if not isinstance(algorithm, NSGA2):
+        raise CheckpointError(f"{where}: algorithm must be a pymoo NSGA2, got {type(algorithm).__name__}")
+    recorder = getattr(algorithm, "callback", None)
+    if not isinstance(recorder, GenerationRecorder):
+        raise CheckpointError(f"{where}: the algorithm carries no generation recorder")
+    if recorder.generations != generation:
+        raise CheckpointError(f"{where}: generation {generation} but {recorder.generations} generations recorded")
 
 
 def write_study_file(path: str | Path, settings: StudySettings, extra: dict[str, Any] | None = None) -> None:
@@ -133,7 +170,7 @@ def read_study_file(path: str | Path) -> StudySettings:
     p = Path(path)
     try:
         data = json.loads(p.read_text(encoding="utf-8"))
-        return StudySettings.from_dict(data["settings"])
+        return StudySettings.from_dict(data["settings"], complete=True)
     except FileNotFoundError:
         raise
     except Exception as exc:

@@ -99,12 +99,18 @@ class StudySettings:
         return asdict(self)
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> StudySettings:
-        """Inverse of :meth:`to_dict`; unknown keys are an error."""
+    def from_dict(cls, data: dict[str, Any], *, complete: bool = False) -> StudySettings:
+        """Inverse of :meth:`to_dict`; unknown keys are an error, and with ``complete``
+        missing ones too (a saved study never falls back to a default)."""
+        if not isinstance(data, dict):
+            raise ValueError(f"study settings must be a dict, got {type(data).__name__}")
         names = {f.name for f in fields(cls)}
         unknown = set(data) - names
         if unknown:
-            raise ValueError(f"unknown study settings: {', '.join(sorted(unknown))}")
+            raise ValueError(f"unknown study settings: {', '.join(sorted(map(str, unknown)))}")
+        missing = names - set(data)
+        if complete and missing:
+            raise ValueError(f"missing study settings: {', '.join(sorted(missing))}")
         return cls(**data)
 
     def differences(self, other: StudySettings) -> list[tuple[str, Any, Any]]:

@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -20,9 +21,12 @@ from typing import TYPE_CHECKING, Any
 import halfcar_env as hc
 from halfcar_env.params import DT_RANGE, SPEED_RANGE
 from halfcar_env.road.iso8608 import SEGMENT_RANGE, check_classes
-from halfcar_env.util.validate import integer, real
+from halfcar_env.util.cli import OneLineArgumentParser, arg_type, int_option
+from halfcar_env.util.validate import real
 from halfcar_env.util.distributed import DistributedError, dask_client, map_tasks, total_threads
-from halfcar_env.util.io import OutputDirectoryError, check_output_dir
+from halfcar_env.util.io import OutputDirectoryError, check_output_path, remove_leftovers
+from halfcar_env.util.lock import LOCK_NAME, OutputLock, OutputLockedError
+from halfcar_env.util.memory import check_memory
 
 from .checkpoint import (
     CHECKPOINT_NAME,
@@ -65,12 +69,13 @@ class Plan:
 
 
 def prepare(settings: StudySettings, out: str | os.PathLike[str], *, resume: bool, overwrite: bool) -> Plan:
-    """Validate everything about running ``settings`` in ``out``; write nothing but the directory.
+    """Decide how to run ``settings`` in the directory ``out``; writes nothing.
 
-    Raises OutputDirectoryError, StudyExistsError, SettingsMismatchError or
-    CheckpointError with a message meant for the user.
+    Call it while holding ``out``'s :class:`OutputLock` (another run could otherwise
+    change the directory between this check and the run). Raises StudyExistsError,
+    SettingsMismatchError or CheckpointError with a message meant for the user.
     """
-    path = check_output_dir(out)
+    path = Path(out)
     ckpt, study = path / CHECKPOINT_NAME, path / STUDY_NAME
     if resume:
         if ckpt.exists():
@@ -107,10 +112,15 @@ class RunOptions:
 
 def execute(plan: Plan, options: RunOptions = RunOptions(), *, client: Client | None = None,
             position: int | None = None) -> dict[str, Any]:  # fmt: skip
-    """Run (or finish) a prepared study and write its outputs; returns ``result.json``'s dict."""
+    """Run (or finish) a prepared study and write its outputs; returns ``result.json``'s dict.
+
+    The caller holds ``plan.out``'s lock. Leftovers of a killed run (temporaries) are
+    removed first; a fresh run with ``overwrite`` removes the old study's files.
+    """
     from .report import write_outputs
     from .study import StudyRun, run_generations
 
+    remove_leftovers(plan.out)
     ckpt = plan.out / CHECKPOINT_NAME
     if plan.mode == "fresh":
         if plan.overwrite:
@@ -146,26 +156,54 @@ def execute(plan: Plan, options: RunOptions = RunOptions(), *, client: Client | 
     return write_outputs(run, plan.out, figures=options.figures)
 
 
+def _execute_locked(plan: Plan, options: RunOptions) -> dict[str, Any]:
+    """One seed of --seeds, holding its own directory's lock (in-process or on a Dask worker)."""
+    plan.out.mkdir(exist_ok=True)
+    with OutputLock(plan.out, "study"):
+        return execute(plan, options)
+
+
 def _execute_task(job: tuple[Plan, RunOptions]) -> dict[str, Any]:
     """One seed of --seeds on a Dask worker: in-process evaluation, no progress bar."""
     plan, options = job
-    return execute(plan, replace(options, quiet=True, n_chunks=None))
+    return _execute_locked(plan, replace(options, quiet=True, n_chunks=None))
 
 
 def run_study(settings: StudySettings, out: str | os.PathLike[str], options: RunOptions = RunOptions()
               ) -> list[dict[str, Any]]:  # fmt: skip
     """The CLI's ``run`` as a function: one seed, or each of ``options.seeds`` in ``out/seed-<s>``.
 
-    With ``workers``/``scheduler`` a single seed sends each population to the cluster
-    in chunks; several seeds run as one task each (every task evaluates in-process on
-    its worker, so the output directory must be on a file system the workers share).
+    ``out`` is validated before anything is created, then created and locked for the
+    whole run (a second run into it fails at once, naming the holder). With
+    ``workers``/``scheduler`` a single seed sends each population to the cluster in
+    chunks; several seeds run as one task each (every task evaluates in-process on its
+    worker, so the output directory must be on a file system the workers share). If
+    the run fails before it wrote anything, a directory it created is removed again.
     """
+    path = check_output_path(out)
+    check_study_memory(settings)
+    created = not path.exists()
+    path.mkdir(parents=True, exist_ok=True)
+    try:
+        with OutputLock(path, "study"):
+            return _run_locked(settings, path, options)
+    except BaseException:
+        if created:
+            _remove_if_only_lock(path)
+        raise
+
+
+def _run_locked(settings: StudySettings, path: Path, options: RunOptions) -> list[dict[str, Any]]:
     seeds = options.seeds
+    remove_leftovers(path)
     if seeds:
-        plans = [prepare(replace(settings, seed=s), Path(out) / f"seed-{s}", resume=options.resume,
-                         overwrite=options.overwrite) for s in seeds]  # fmt: skip
+        plans = []
+        for s in seeds:
+            sub = path / f"seed-{s}"
+            check_output_path(sub)
+            plans.append(prepare(replace(settings, seed=s), sub, resume=options.resume, overwrite=options.overwrite))
     else:
-        plans = [prepare(settings, out, resume=options.resume, overwrite=options.overwrite)]
+        plans = [prepare(settings, path, resume=options.resume, overwrite=options.overwrite)]
     for p in plans:
         if not options.quiet and p.mode != "fresh":
             print(f"resuming {p.out} at generation {p.start_generation} of {p.settings.generations}", file=sys.stderr)
@@ -175,14 +213,32 @@ def run_study(settings: StudySettings, out: str | os.PathLike[str], options: Run
         if not seeds:
             results = [execute(plans[0], options, client=client)]
         elif client is None:
-            results = [execute(p, options) for p in plans]
+            results = [_execute_locked(p, options) for p in plans]
         else:
             results = _seeds_on_dask(plans, options, client)
     if seeds:
         from .report import write_seeds_summary
 
-        write_seeds_summary(Path(out), list(seeds), results)
+        write_seeds_summary(path, list(seeds), results)
     return results
+
+
+def _remove_if_only_lock(path: Path) -> None:
+    """Remove a directory this run created if nothing but its lock file is in it."""
+    try:
+        if {p.name for p in path.iterdir()} <= {LOCK_NAME}:
+            shutil.rmtree(path, ignore_errors=True)
+    except OSError:
+        pass
+
+
+def check_study_memory(settings: StudySettings) -> None:
+    """Refuse a population the machine cannot hold, before anything is allocated or written.
+
+    pymoo keeps ~2 kB per individual (an Individual object, X, F, ranks and crowding,
+    parents and offspring: three populations' worth), the kernel O(population).
+    """
+    check_memory(3 * settings.pop_size * 2048, f"a population of {settings.pop_size}", "use a smaller --pop-size")
 
 
 def _seeds_on_dask(plans: list[Plan], options: RunOptions, client: Client) -> list[dict[str, Any]]:
@@ -202,41 +258,17 @@ def _seeds_on_dask(plans: list[Plan], options: RunOptions, client: Client) -> li
 # ----------------------------------------------------------------------- CLI
 
 
-def _arg(check: Callable[[Any], Any], kind: type = float) -> Callable[[str], Any]:
-    """An argparse type: parse the text as ``kind``, then apply the package's validator."""
-
-    def parse(text: str) -> Any:
-        try:
-            value = kind(text)
-        except ValueError:
-            what = "an integer" if kind is int else "a number"
-            raise argparse.ArgumentTypeError(f"must be {what}, got {text!r}") from None
-        try:
-            return check(value)
-        except ValueError as exc:
-            raise argparse.ArgumentTypeError(str(exc)) from None
-
-    return parse
-
-
-def _int_option(flag: str, low: int) -> Callable[[str], int]:
-    parse = _arg(lambda v: integer(flag, v, low=low), int)
-
-    def named(text: str) -> int:
-        try:
-            return int(parse(text))
-        except argparse.ArgumentTypeError as exc:
-            msg = str(exc)
-            raise argparse.ArgumentTypeError(msg if msg.startswith(flag) else f"{flag} {msg}") from None
-
-    return named
+def _non_empty_path(text: str) -> str:
+    if not text.strip():
+        raise ValueError("--out must be a non-empty path (got '')")
+    return text
 
 
 def _seed_list(text: str) -> list[int]:
     items = [t.strip() for t in text.split(",") if t.strip()]
     if not items:
         raise argparse.ArgumentTypeError(f"--seeds needs a comma-separated list of seeds, got {text!r}")
-    seeds = [_int_option("each seed", 0)(t) for t in items]
+    seeds = [int_option("each seed", 0)(t) for t in items]
     if len(set(seeds)) != len(seeds):
         raise argparse.ArgumentTypeError(f"--seeds must not repeat a seed, got {text!r}")
     return seeds
@@ -244,22 +276,23 @@ def _seed_list(text: str) -> list[int]:
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``nsga2_study`` argument parser."""
-    parser = argparse.ArgumentParser(
+    parser = OneLineArgumentParser(
         prog="python -m nsga2_study",
         description="The paper's NSGA-II suspension study (Fossati & Miguel, section 5) on the half-car env.",
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     p = sub.add_parser("run", help="run (or resume) a study and write front, hypervolume, figures and report",
                        description="Run the three-objective NSGA-II study. Paper defaults: 200 x 3000.")  # fmt: skip
-    p.add_argument("--out", required=True, metavar="DIR", help="output directory (created if missing)")
-    p.add_argument("--pop-size", type=_int_option("--pop-size", 4), metavar="N",
+    p.add_argument("--out", required=True, metavar="DIR", type=arg_type(_non_empty_path, str),
+                   help="output directory (created if missing; locked while the study runs)")
+    p.add_argument("--pop-size", type=int_option("--pop-size", 4), metavar="N",
                    help="population size (default 200; --quick: 60)")
-    p.add_argument("--generations", type=_int_option("--generations", 1), metavar="G",
+    p.add_argument("--generations", type=int_option("--generations", 1), metavar="G",
                    help="generations (default 3000; --quick: 60)")
     seeds = p.add_mutually_exclusive_group()
     # default None, not 1: argparse's conflict check compares with the default by
     # identity, so an explicit "--seed 1" would otherwise slip past --seeds
-    seeds.add_argument("--seed", type=_int_option("--seed", 0), default=None, help="NSGA-II seed (default 1)")
+    seeds.add_argument("--seed", type=int_option("--seed", 0), default=None, help="NSGA-II seed (default 1)")
     seeds.add_argument("--seeds", type=_seed_list, metavar="S1,S2,...",
                        help="independent seeds, each in DIR/seed-S; summary with a 95%% CI of the hypervolume")
     p.add_argument("--quick", action="store_true",
@@ -267,24 +300,24 @@ def build_parser() -> argparse.ArgumentParser:
     again = p.add_mutually_exclusive_group()
     again.add_argument("--resume", action="store_true", help="continue the study in DIR from its checkpoint")
     again.add_argument("--overwrite", action="store_true", help="replace a study already in DIR")
-    p.add_argument("--checkpoint-every", type=_int_option("--checkpoint-every", 1), metavar="K",
+    p.add_argument("--checkpoint-every", type=int_option("--checkpoint-every", 1), metavar="K",
                    help=f"checkpoint every K generations (default {DEFAULT_CHECKPOINT_EVERY}; --quick: 10)")
     where = p.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=_int_option("--workers", 1), metavar="N",
+    where.add_argument("--workers", type=int_option("--workers", 1), metavar="N",
                        help="start a Dask LocalCluster with N worker processes")
     where.add_argument("--scheduler", metavar="ADDRESS", help="join a running Dask scheduler, e.g. tcp://host:8786")
-    p.add_argument("--chunks", type=_int_option("--chunks", 1), metavar="N",
+    p.add_argument("--chunks", type=int_option("--chunks", 1), metavar="N",
                    help="population chunks per generation on Dask (default: one per worker thread)")
-    p.add_argument("--road-classes", type=_arg(lambda v: check_classes(v, "--road-classes"), str), default="ABC",
+    p.add_argument("--road-classes", type=arg_type(lambda v: check_classes(v, "--road-classes"), str), default="ABC",
                    metavar="LETTERS",
                    help="ISO 8608 classes of the road segments, in order (default ABC)")
-    p.add_argument("--segment-length", type=_arg(lambda v: real("--segment-length", v, SEGMENT_RANGE)), default=100.0,
+    p.add_argument("--segment-length", type=arg_type(lambda v: real("--segment-length", v, SEGMENT_RANGE)), default=100.0,
                    metavar="M",
                    help="length of each road segment [m] (default 100; NOTES item 5)")
-    p.add_argument("--road-seed", type=_int_option("--road-seed", 0), default=0, help="road realisation (default 0)")
-    p.add_argument("--speed", type=_arg(lambda v: real("--speed", v, SPEED_RANGE)), default=hc.PAPER_SPEED,
+    p.add_argument("--road-seed", type=int_option("--road-seed", 0), default=0, help="road realisation (default 0)")
+    p.add_argument("--speed", type=arg_type(lambda v: real("--speed", v, SPEED_RANGE)), default=hc.PAPER_SPEED,
                    help=f"speed [m/s] (default 24.4; {SPEED_RANGE.describe()})")
-    p.add_argument("--dt", type=_arg(lambda v: real("--dt", v, DT_RANGE)), default=1e-3,
+    p.add_argument("--dt", type=arg_type(lambda v: real("--dt", v, DT_RANGE)), default=1e-3,
                    help=f"time step [s] (default 0.001; {DT_RANGE.describe()})")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--hv-helper", choices=("auto", "on", "off"), default="auto",
@@ -326,7 +359,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ValueError, OSError, RuntimeError) as exc:
         # OutputDirectoryError, StudyExistsError, SettingsMismatchError, CheckpointError,
         # DistributedError and invalid settings all carry a message for the user.
-        kind = "" if isinstance(exc, (OutputDirectoryError, StudyExistsError, SettingsMismatchError,
+        kind = "" if isinstance(exc, (OutputDirectoryError, OutputLockedError, StudyExistsError, SettingsMismatchError,
                                       CheckpointError, DistributedError, ValueError)) else f"{type(exc).__name__}: "  # fmt: skip
         print(f"nsga2_study: error: {kind}{exc}", file=sys.stderr)
         return 1

@@ -163,7 +163,7 @@ def test_failure_while_running_leaves_previous_files(tmp_path: Path, tiny_suite:
     """An error mid-run writes nothing: an earlier leaderboard in DIR stays intact."""
     out = tmp_path / "lb"
     assert _run(["--suite", str(tiny_suite), "--policies", "skyhook", "--out", str(out)], capsys)[0] == 0
-    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    before = _files(out)
 
     from baselines import evaluate
 
@@ -171,9 +171,27 @@ def test_failure_while_running_leaves_previous_files(tmp_path: Path, tiny_suite:
         raise FloatingPointError("simulated blow-up")
 
     monkeypatch.setattr(evaluate, "run_episode", boom)
-    code, err = _run(["--suite", str(tiny_suite), "--policies", "lqr", "--out", str(out)], capsys)
+    code, err = _run(["--suite", str(tiny_suite), "--policies", "lqr", "--out", str(out), "--overwrite"], capsys)
     assert code == 1 and "simulated blow-up" in err and "no files written" in err
-    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert _files(out) == before
+
+
+def _files(out: Path) -> dict[str, bytes]:
+    """The leaderboard's files (not the hidden lock file, whose content names the last holder)."""
+    return {p.name: p.read_bytes() for p in out.iterdir() if not p.name.startswith(".")}
+
+
+def test_existing_leaderboard_needs_overwrite(tmp_path: Path, tiny_suite: Path, capsys) -> None:
+    out = tmp_path / "lb"
+    assert _run(["--suite", str(tiny_suite), "--policies", "skyhook", "--out", str(out), "--no-plots"], capsys)[0] == 0
+    before = _files(out)
+    code, err = _run(["--suite", str(tiny_suite), "--policies", "lqr", "--out", str(out), "--no-plots"], capsys)
+    assert code == 2 and "already holds a leaderboard" in err and "--overwrite" in err
+    assert _files(out) == before
+    code, err = _run(["--suite", str(tiny_suite), "--policies", "lqr", "--out", str(out), "--no-plots", "--overwrite"],
+                     capsys)  # fmt: skip
+    assert code == 0, err
+    assert _files(out)["leaderboard.csv"] != before["leaderboard.csv"]
 
 
 def test_out_must_be_a_directory(tmp_path: Path, capsys) -> None:

@@ -115,5 +115,13 @@ def test_env_kwargs_parsing() -> None:
 def test_train_cli_rejects_bad_input(tmp_path: Path, capsys) -> None:
     assert train.main(["--algo", "ppo", "--out", str(tmp_path), "--hyperparams", str(tmp_path / "no.yml")]) == 2
     assert "cannot read hyperparameter file" in capsys.readouterr().err
-    assert train.main(["--algo", "ppo", "--out", str(tmp_path), "--timesteps", "0"]) == 2
+    assert _exit_status(["--algo", "ppo", "--out", str(tmp_path), "--timesteps", "0"]) == 2
     assert "--timesteps" in capsys.readouterr().err
+
+
+def _exit_status(argv: list[str]) -> int:
+    """What ``python -m baselines.train ARGV`` exits with (argparse errors raise SystemExit)."""
+    try:
+        return train.main(argv)
+    except SystemExit as exc:
+        return int(exc.code or 0)

@@ -135,6 +135,12 @@ class EnvConfig:
         base = len(SENSOR_SCALES) if self.observation == "sensors" else 14
         return base + self.n_preview
 
+    def road_samples(self) -> int:
+        """Time samples of this config's road at its speed and dt (eq. 20's run)."""
+        seg = self.segment_length
+        length = float(sum(seg)) if isinstance(seg, tuple) else seg * len(self.road_classes)
+        return int(length / self.speed / self.dt) + 1
+
     @property
     def weights(self) -> dict[str, float]:
         """The reward weights by term name."""

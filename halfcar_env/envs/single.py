@@ -26,6 +26,10 @@ __all__ = ["HalfCarRoadEnv", "as_action", "step_info"]
 
 
 _OPTIONS = frozenset(env_options())
+# the layout's named outputs, bound once (module globals are cheaper than L.X lookups per step)
+_REWARD, _TERMINATED, _TRUNCATED, _TERMS = L.OUT_REWARD, L.OUT_TERMINATED, L.OUT_TRUNCATED, L.OUT_REWARD_TERMS
+_HITS, _LIFTS, _POWER, _T = L.OUT_EPISODE_HITS, L.OUT_EPISODE_LIFTOFFS, L.OUT_MEAN_POWER, L.OUT_T
+_RV, _STATE, _FORCE, _DAMPING = L.VEC["reward_vector"], L.VEC["state"], L.VEC["force"], L.VEC["damping"]
 
 
 def _indent(text: str) -> str:
@@ -219,11 +223,11 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
             return self._design_step(a)
         if self._batch is None or self.road is None:
             raise RuntimeError("call reset() before step()")
-        res = self._batch.step(a.reshape(1, 2))
-        v = res.out[:, 0].tolist()
-        obs = res.obs[0]
+        obs_n, out, vec = self._batch.step(a.reshape(1, 2))
+        v = out[:, 0].tolist()
+        obs = obs_n[0]
         self._last_obs = obs
-        return obs, v[L.OUT_REWARD], v[L.OUT_TERMINATED] > 0.0, v[L.OUT_TRUNCATED] > 0.0, step_info(v, res.vec[0])
+        return obs, v[_REWARD], v[_TERMINATED] > 0.0, v[_TRUNCATED] > 0.0, step_info(v, vec[0])
 
     def _design_step(self, a: NDArray[np.float64]) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         if not np.isfinite(a).all():
@@ -284,27 +288,36 @@ HalfCarRoadEnv.__doc__ = (HalfCarRoadEnv.__doc__ or "").replace("<<SENSOR_TABLE>
 def step_info(v: list[float], w: NDArray[np.float64]) -> dict[str, Any]:
     """The control-step info of one env from its kernel outputs (``v``: out[:, i] as a list,
     ``w``: its fresh vec row, so slices of it are this step's own)."""
-    r = L.OUT_REWARD_TERMS
+    r = _TERMS
     return {
         "rewards": {"seat_acc": v[r], "tire_front": v[r + 1], "tire_rear": v[r + 2], "effort": v[r + 3]},
-        "reward_vector": w[L.VEC["reward_vector"]],
-        "state": w[L.VEC["state"]],
-        "travel_limit_hits": int(v[L.OUT_EPISODE_HITS]),
-        "tire_liftoffs": int(v[L.OUT_EPISODE_LIFTOFFS]),
-        "actuator_force": w[L.VEC["force"]],
-        "actuator_power": v[L.OUT_MEAN_POWER],
-        "damping": w[L.VEC["damping"]],
-        "t": v[L.OUT_T],
+        "reward_vector": w[_RV],
+        "state": w[_STATE],
+        "travel_limit_hits": int(v[_HITS]),
+        "tire_liftoffs": int(v[_LIFTS]),
+        "actuator_force": w[_FORCE],
+        "actuator_power": v[_POWER],
+        "damping": w[_DAMPING],
+        "t": v[_T],
     }
 
 
 def as_action(action: ArrayLike, shape: tuple[int, ...]) -> NDArray[np.float64]:
-    """A float64 array of ``shape``; ValueError for a wrong shape, a complex or a non-number."""
-    if np.iscomplexobj(action):
-        raise ValueError(f"action must be real numbers with shape {shape}, got complex values {action!r}")
+    """A float64 array of ``shape``; ValueError for a wrong shape, complex values or a non-number."""
     try:
-        a = np.asarray(action, dtype=np.float64)
-    except (TypeError, ValueError):
+        a = action if type(action) is np.ndarray else np.asarray(action)
+        kind = a.dtype.kind
+        if kind == "c":
+            raise ValueError(f"action must be real numbers with shape {shape}, got complex values {action!r}")
+        if kind not in "fiu":  # bools, strings, objects: numbers only
+            if kind == "b" or kind in "SUV":
+                raise TypeError
+            a = np.asarray(a, dtype=np.float64)
+        else:
+            a = a.astype(np.float64, copy=False)
+    except (TypeError, ValueError) as exc:
+        if isinstance(exc, ValueError) and "complex" in str(exc):
+            raise
         raise ValueError(f"action must be an array of numbers with shape {shape}, got {action!r}") from None
     if a.shape != shape:
         raise ValueError(f"action must have shape {shape}, got {a.shape}")

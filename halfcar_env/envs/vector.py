@@ -40,6 +40,7 @@ from ..kernels.backend import equilibrium
 from ..params import DEFAULT_DESIGN, design_from_unit
 from ..road import DEFAULT_BAND, Road
 from ..simulate import evaluate_designs
+from ..util.memory import check_memory
 from .config import EnvConfig, draw_road, episode_speed_check, parse_reset_options
 from .observations import OBS_BOUND
 from .rewards import design_reward
@@ -81,6 +82,8 @@ class HalfCarRoadVectorEnv(VectorEnv):
             raise ValueError(f"num_envs must be an int >= 1, got {num_envs!r}")
         self.config = cfg = EnvConfig.from_kwargs(**kwargs)
         self.num_envs = n = int(num_envs)
+        if cfg.vary_road and cfg.mode == "control":  # every sub-env keeps its own float32 road table
+            check_memory(n * 16.0 * cfg.road_samples(), f"the roads of {n} envs", "use fewer envs or a fixed road_seed")
         self.autoreset_mode = _autoreset_mode(autoreset_mode)
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode,
                          "render_fps": int(round(1.0 / cfg.control_dt))}  # fmt: skip

@@ -19,7 +19,7 @@ digits: the height error is < 1e-9 m, far below the mm-scale responses.
 from __future__ import annotations
 
 import time
-from typing import Final, NamedTuple, Protocol
+from typing import Final, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -27,19 +27,26 @@ from numpy.typing import ArrayLike, NDArray
 from ..model import equilibrium_state
 from ..params import VehicleParams
 from ..road import Road
-from .interval import ControlSettings, gather_states, interval_parallel, interval_serial, kernel_constants, reset_lanes, set_coefficients
+from ..util.memory import check_memory
+from .interval import (
+    ControlSettings,
+    gather_states,
+    interval_parallel,
+    interval_serial,
+    kernel_constants,
+    reset_lanes,
+    set_coefficients,
+)
 from .layout import CONTROL_ROWS, LANE_K, LANE_NLEN, LANE_ROAD, LANES, N_LANE_INTS, N_OUT, N_STATE, N_VEC
 from .newmark import lane_coefficients, newmark_constants
 
 __all__ = ["LaneBatch", "StepResult", "equilibrium", "passive_coefficients"]
 
 
-class StepResult(NamedTuple):
-    """What one control step of a :class:`LaneBatch` returns (fresh arrays)."""
-
-    obs: NDArray[np.float32]  # (n, obs_dim)
-    out: NDArray[np.float64]  # (layout.N_OUT, n): rows named by layout.OUT_*
-    vec: NDArray[np.float64]  # (n, layout.N_VEC): columns named by layout.VEC
+#: What one control step of a :class:`LaneBatch` returns, fresh arrays: ``(obs (n, obs_dim)
+#: float32, out (layout.N_OUT, n) with rows named by layout.OUT_*, vec (n, layout.N_VEC)
+#: with columns named by layout.VEC)``. A plain tuple: a NamedTuple cost 0.4 us a step.
+StepResult = tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.float64]]
 
 
 # ------------------------------------------------------------------ the container
@@ -78,11 +85,14 @@ class LaneBatch:
         self.consts = kernel_constants(settings)
         self.obs_dim = int(settings.obs_dim)
         n_blocks = -(-self.n_lanes // LANES)
+        depth = int(settings.actuator_delay) + 1
+        per_lane = 8.0 * (CONTROL_ROWS + N_LANE_INTS + 2 * depth + 1) + 4.0 * settings.obs_dim
+        check_memory(n_blocks * LANES * per_lane, f"{self.n_lanes} control lanes", "use fewer envs")
         self._n_blocks = n_blocks
         self.blocks = np.zeros((n_blocks, CONTROL_ROWS * LANES))
         self.lanes = np.zeros((self.n_lanes, N_LANE_INTS), dtype=np.int64)
         self.vdt = np.ones(self.n_lanes)
-        self.queue = np.zeros((self.n_lanes, int(settings.actuator_delay) + 1, 2))
+        self.queue = np.zeros((self.n_lanes, depth, 2))
         self.head = 0
         self.cmd0 = np.asarray(settings.reset_command(), dtype=np.float64)
         self.shared = np.zeros((1, 4), dtype=np.float32)  # the road lanes may share
@@ -130,6 +140,7 @@ class LaneBatch:
         else:
             blocks, cap = self.own.shape[0], self.own.shape[1]
             if blocks < self._n_blocks or cap < n:
+                check_memory(self._n_blocks * max(cap, n) * 4 * LANES * 4.0, f"road tables of {self.n_lanes} lanes")
                 new = np.zeros((self._n_blocks, max(cap, n), 4, LANES), dtype=np.float32)
                 new[:blocks, :cap] = self.own
                 self.own = new
@@ -198,7 +209,7 @@ class LaneBatch:
                 del recent[:-3]
                 self._cost[j] = sorted(recent)[len(recent) // 2]  # median: one spike does not flip
         self.head += 1
-        return StepResult(obs, out, vec)
+        return obs, out, vec
 
     def _choose(self) -> bool:
         """Parallel or serial build for this call (both give bit-identical results).

@@ -17,6 +17,7 @@ from __future__ import annotations
 from typing import Final
 
 from ..model import N_DOF  # z = [z_c, z_s, theta_s, z_tf, z_tr], eq. (14)
+
 N_STATE: Final[int] = 3 * N_DOF  # x, v, a of the Newmark state
 
 #: Lanes per block (measured best of 8, 16, 32 on AVX2).

@@ -10,56 +10,81 @@ from __future__ import annotations
 import csv
 import math
 import os
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 
 from ..util.io import atomic_write_text
+from ..util.validate import Range
 
-__all__ = ["HEADER", "read_profile", "write_profile"]
+__all__ = ["HEADER", "HEIGHT_RANGE", "MIN_SPACING", "read_profile", "write_profile"]
 
 HEADER = "distance [m],height [m]"
+#: Plausible road heights [m] (relative or absolute elevations alike).
+HEIGHT_RANGE = Range(-1e4, 1e4, "m", low_inclusive=True)
+#: Smallest spacing of measured points [m]: closer points make the spline's slopes overflow.
+MIN_SPACING = 1e-9
 
 
 def read_profile(path: str | os.PathLike[str]) -> tuple[list[float], list[float]]:
-    """Distances and heights of a road CSV; ValueError names the offending line.
+    """Distances and heights of a road CSV; ValueError names the file and the offending line.
 
     One header row is allowed (detected as a non-numeric first row); blank lines
-    are skipped.
+    are skipped. Heights must lie in :data:`HEIGHT_RANGE`, distances increase by at
+    least :data:`MIN_SPACING`; the file must be UTF-8 text.
     """
     xs: list[float] = []
     ys: list[float] = []
-    line = 0
-    seen_row = False  # a header is allowed only as the first non-blank row
+    state = {"line": 0, "seen_row": False}  # a header is allowed only as the first non-blank row
 
     def fail(problem: str) -> ValueError:
-        return ValueError(f"{path} line {max(line, 1)}: {problem}")
+        return ValueError(f"{path} line {max(state['line'], 1)}: {problem}")
 
-    with open(path, newline="", encoding="utf-8-sig") as f:
-        reader = csv.reader(f)
-        for row in reader:
-            line = reader.line_num
-            if not any(c.strip() for c in row):
-                continue  # blank line
-            if len(row) != 2:
-                raise fail(f"expected 2 columns (distance, height), got {len(row)}")
-            values = [_to_float(c) for c in row]
-            if values == [None, None] and not seen_row:
-                seen_row = True  # header row
-                continue
-            seen_row = True
-            for col, cell, v in zip(("distance", "height"), row, values):
-                if v is None:
-                    raise fail(f"{col} {cell.strip()!r} is not a number")
-                if not math.isfinite(v):
-                    raise fail(f"{col} {cell.strip()!r} is not finite")
-            xd, yd = values
-            assert xd is not None and yd is not None
-            if xs and xd <= xs[-1]:
-                raise fail(f"distance {xd!r} is not greater than the previous {xs[-1]!r}")
-            xs.append(xd)
-            ys.append(yd)
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as f:
+            reader = csv.reader(f)
+            while True:
+                try:
+                    row = next(reader)
+                except StopIteration:
+                    break
+                except UnicodeDecodeError:
+                    state["line"] = reader.line_num + 1
+                    raise fail("not UTF-8 text (a road CSV holds 'distance [m],height [m]' rows)") from None
+                except csv.Error as exc:
+                    state["line"] = reader.line_num
+                    raise fail(f"malformed CSV: {exc}") from None
+                state["line"] = reader.line_num
+                _add_row(row, xs, ys, state, fail)
+    except IsADirectoryError:
+        raise ValueError(f"{path} is a directory, not a road CSV file") from None
     if len(xs) < 2:
         raise fail(f"file ends after {len(xs)} data row(s); at least 2 are needed")
     return xs, ys
+
+
+def _add_row(row: list[str], xs: list[float], ys: list[float], state: dict, fail: Callable[[str], ValueError]) -> None:
+    """Validate one row and append it (a first non-numeric row is the header)."""
+    if not any(c.strip() for c in row):
+        return  # blank line
+    if len(row) != 2:
+        raise fail(f"expected 2 columns (distance, height), got {len(row)}")
+    values = [_to_float(c) for c in row]
+    if values == [None, None] and not state["seen_row"]:
+        state["seen_row"] = True  # header row
+        return
+    state["seen_row"] = True
+    for col, cell, v in zip(("distance", "height"), row, values):
+        if v is None:
+            raise fail(f"{col} {cell.strip()[:40]!r} is not a number")
+        if not math.isfinite(v):
+            raise fail(f"{col} {cell.strip()[:40]!r} is not finite")
+    xd, yd = values
+    assert xd is not None and yd is not None
+    if not HEIGHT_RANGE.contains(yd):
+        raise fail(f"height {yd!r} is outside the plausible range {HEIGHT_RANGE.describe()}")
+    if xs and not xd >= xs[-1] + MIN_SPACING:
+        raise fail(f"distance {xd!r} is not greater than the previous {xs[-1]!r} by at least {MIN_SPACING:g} m")
+    xs.append(xd)
+    ys.append(yd)
 
 
 def write_profile(path: str | os.PathLike[str], x: Iterable[float], y: Iterable[float]) -> None:

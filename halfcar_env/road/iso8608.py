@@ -17,6 +17,7 @@ import scipy.fft
 from numpy.typing import ArrayLike, NDArray
 
 from ..params import SPEED_RANGE
+from ..util.memory import check_memory
 from ..util.validate import Range, positive, real
 
 __all__ = [
@@ -193,6 +194,8 @@ def _synthesise_segment(
     period = 1.0 / dn
     dx_max = 1.0 / (_NODES_PER_WAVELENGTH * n_hi)
     n_fft = scipy.fft.next_fast_len(max(math.ceil(period / dx_max), m))
+    # two complex spectra, their FFT output and three node rows: ~80 bytes per grid point
+    check_memory(80.0 * n_fft, f"synthesising a {length:g} m road segment", "use shorter segments")
     h = period / n_fft
 
     coeffs = np.zeros((2, n_fft), dtype=np.complex128)

@@ -28,15 +28,15 @@ from scipy.interpolate import CubicSpline
 from ..params import DT_RANGE, SPEED_RANGE
 from ..util.numba_cache import cached_njit
 from ..util.validate import positive, real
-from .csv import read_profile, write_profile
+from .csv import HEIGHT_RANGE, MIN_SPACING, read_profile, write_profile
 from .iso8608 import (
     DEFAULT_BAND,
     ISO8608_LIMITS,
     WAVINESS,
+    _synthesise_segment,
     check_band,
     check_classes,
     check_segment_lengths,
-    _synthesise_segment,
 )
 
 __all__ = ["Road", "RoadInputs"]
@@ -390,13 +390,26 @@ class Road:
     def from_samples(cls, x: ArrayLike, y: ArrayLike) -> Road:
         """Measured road from heights y [m] at distances x [m].
 
-        x must be 1-D, finite and strictly increasing, with at least 2 points; it is
-        shifted to start at 0.  The curve is scipy's CubicSpline(x, y) (not-a-knot):
-        node slopes come from the spline, so the Hermite curve equals that spline.
+        x must be 1-D, finite and strictly increasing (by at least 1 nm), with at least
+        2 points; it is shifted to start at 0. Heights lie in ``road.csv.HEIGHT_RANGE``.
+        The curve is scipy's CubicSpline(x, y) (not-a-knot): node slopes come from the
+        spline, so the Hermite curve equals that spline.
         """
         xa, ya = _check_profile(x=x, y=y)
         xa, _ = _check_profile(x=xa - xa[0], y=ya)  # the shift can merge near-equal points
+        lo, hi = HEIGHT_RANGE.low, HEIGHT_RANGE.high
+        assert lo is not None and hi is not None
+        outside = (ya < lo) | (ya > hi)
+        if outside.any():
+            i = int(np.flatnonzero(outside)[0])
+            raise ValueError(f"y[{i}] = {ya[i]!r} is outside the plausible range of road heights {HEIGHT_RANGE.describe()}")
+        gaps = np.diff(xa)
+        if gaps.min() < MIN_SPACING:
+            i = int(np.argmin(gaps)) + 1
+            raise ValueError(f"x[{i}] - x[{i - 1}] = {gaps[i - 1]!r} m: measured points must be at least {MIN_SPACING:g} m apart")
         slopes = CubicSpline(xa, ya)(xa, 1)
+        if not np.isfinite(slopes).all():  # pragma: no cover - excluded by the checks above
+            raise ValueError("the spline through these points has non-finite slopes")
         return cls(xa, ya, slopes)
 
     @classmethod

@@ -18,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import shutil
 import tempfile
 from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
@@ -28,9 +29,14 @@ import numpy as np
 __all__ = [
     "OutputDirectoryError",
     "atomic_write",
+    "fsync_directory",
+    "remove_leftovers",
+    "write_file_set",
     "atomic_write_bytes",
     "atomic_write_text",
     "check_output_dir",
+    "check_output_path",
+    "csv_text",
     "format_value",
     "read_csv",
     "write_csv",
@@ -74,6 +80,74 @@ def atomic_write(path: PathLike, mode: str = "w", *, fsync: bool = True) -> Iter
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+    if fsync:
+        fsync_directory(target.parent)  # the rename itself survives a power cut
+
+
+def fsync_directory(path: PathLike) -> None:
+    """fsync a directory, so the names created or replaced in it are durable (POSIX)."""
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:  # pragma: no cover - e.g. Windows, where directories cannot be opened
+        return
+    try:
+        os.fsync(fd)
+    except OSError:  # pragma: no cover - some file systems refuse fsync on directories
+        pass
+    finally:
+        os.close(fd)
+
+
+#: Prefix of the staging directory :func:`write_file_set` writes a new set into.
+STAGING_PREFIX = ".staging-"
+#: What :func:`remove_leftovers` deletes: temporaries of writers that were killed.
+LEFTOVER_PATTERNS = (".*.tmp", f"{STAGING_PREFIX}*", ".write-probe.*")
+
+
+def write_file_set(directory: PathLike, files: dict[str, bytes], *, remove: Iterable[str] = ()) -> None:
+    """Replace a set of files in ``directory`` so that a failure leaves the old set complete.
+
+    Every file is first written (and fsync'ed) into a staging directory beside the
+    targets; only when all of them are written are they moved into place, one
+    ``os.replace`` each (a rename needs no space, so a full disk fails during staging
+    and leaves the old set untouched). ``remove`` names old files that are not part of
+    the new set and are deleted after the switch.
+    """
+    target = Path(directory)
+    stage = Path(tempfile.mkdtemp(dir=target, prefix=STAGING_PREFIX))
+    try:
+        for name, data in files.items():
+            with open(stage / name, "wb") as f:
+                f.write(data)
+                f.flush()
+                os.fsync(f.fileno())
+            os.chmod(stage / name, 0o644)
+        for name in files:
+            os.replace(stage / name, target / name)
+        for name in remove:
+            if name not in files:
+                with contextlib.suppress(FileNotFoundError):
+                    (target / name).unlink()
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+    fsync_directory(target)
+
+
+def remove_leftovers(directory: PathLike) -> list[str]:
+    """Delete the temporaries a killed writer left in ``directory``; returns their names.
+
+    Call it only while holding the directory's :class:`OutputLock` (no live writer).
+    """
+    removed = []
+    for pattern in LEFTOVER_PATTERNS:
+        for p in Path(directory).glob(pattern):
+            removed.append(p.name)
+            if p.is_dir():
+                shutil.rmtree(p, ignore_errors=True)
+            else:
+                with contextlib.suppress(FileNotFoundError):
+                    p.unlink()
+    return sorted(removed)
 
 
 def atomic_write_bytes(path: PathLike, data: bytes, *, fsync: bool = True) -> None:
@@ -113,6 +187,21 @@ def format_value(value: Any) -> str:
     return text
 
 
+def csv_text(header: Sequence[str], rows: Iterable[Sequence[Any]], *, where: str = "csv") -> str:
+    """CSV text: one header row, then ``rows``, ``\\n`` line endings, cells by :func:`format_value`.
+
+    Every row must have ``len(header)`` cells (ValueError naming ``where`` otherwise).
+    """
+    width = len(header)
+    lines = [",".join(format_value(h) for h in header)]
+    for i, row in enumerate(rows):
+        cells = list(row)
+        if len(cells) != width:
+            raise ValueError(f"{where}: row {i} has {len(cells)} cells, the header has {width}")
+        lines.append(",".join(format_value(c) for c in cells))
+    return "\n".join(lines) + "\n"
+
+
 def write_csv(
     path: PathLike,
     header: Sequence[str],
@@ -120,19 +209,8 @@ def write_csv(
     *,
     fsync: bool = True,
 ) -> None:
-    """Write a CSV file atomically: one header row, then ``rows``, ``\\n`` line endings.
-
-    Every row must have ``len(header)`` cells (ValueError otherwise, and the target is
-    left untouched). Cells are formatted by :func:`format_value`.
-    """
-    width = len(header)
-    lines = [",".join(format_value(h) for h in header)]
-    for i, row in enumerate(rows):
-        cells = list(row)
-        if len(cells) != width:
-            raise ValueError(f"{path}: row {i} has {len(cells)} cells, the header has {width}")
-        lines.append(",".join(format_value(c) for c in cells))
-    atomic_write_text(path, "\n".join(lines) + "\n", fsync=fsync)
+    """Write :func:`csv_text` to ``path`` atomically (the target is untouched on a bad row)."""
+    atomic_write_text(path, csv_text(header, rows, where=str(path)), fsync=fsync)
 
 
 def read_csv(path: PathLike) -> tuple[list[str], np.ndarray]:
@@ -147,6 +225,33 @@ def read_csv(path: PathLike) -> tuple[list[str], np.ndarray]:
     data = [[float(c) for c in line.split(",")] for line in text[1:] if line.strip()]
     arr = np.array(data, dtype=np.float64).reshape(len(data), len(header))
     return header, arr
+
+
+def check_output_path(path: PathLike) -> Path:
+    """Validate an output directory *without creating anything*.
+
+    It must be a non-empty path; if it exists it must be a writable directory,
+    otherwise its nearest existing parent must be. Raises
+    :class:`OutputDirectoryError` with a plain message.
+    """
+    text = os.fspath(path)
+    if not str(text).strip():
+        raise OutputDirectoryError("the output directory must be a non-empty path (got '')")
+    p = Path(text)
+    if p.exists():
+        if not p.is_dir():
+            raise OutputDirectoryError(f"output path {str(p)!r} exists and is not a directory")
+        if not os.access(p, os.W_OK | os.X_OK):
+            raise OutputDirectoryError(f"output directory {str(p)!r} is not writable")
+        return p
+    parent = p.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise OutputDirectoryError(f"cannot create output directory {str(p)!r}: {str(parent)!r} is not a directory")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise OutputDirectoryError(f"cannot create output directory {str(p)!r}: {str(parent)!r} is not writable")
+    return p
 
 
 def check_output_dir(path: PathLike, *, create: bool = True) -> Path:
