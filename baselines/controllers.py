@@ -103,6 +103,10 @@ class Controller(ABC):
         """Env kwargs this controller needs on top of a scenario's."""
         return {}
 
+    def wrap_env(self, env: Any) -> Any:
+        """The env this controller steps (a learned policy may need its training wrappers)."""
+        return env
+
     def incompatibility(self, env_kwargs: Mapping[str, Any]) -> str | None:
         """Why this controller cannot drive an env made with ``env_kwargs`` (None: it can)."""
         return None

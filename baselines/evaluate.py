@@ -119,7 +119,7 @@ def _seat_acc_row(ctx: ControlContext) -> np.ndarray:
 def run_episode(ctrl: Controller, episode: Episode, *, record: bool = False) -> EpisodeResult:
     """Roll ``ctrl`` out on one episode and measure it (``record``: keep time traces)."""
     sc = episode.scenario
-    env = _env(episode_env_kwargs(ctrl, sc))
+    env = ctrl.wrap_env(_env(episode_env_kwargs(ctrl, sc)))
     road = episode_road(sc, episode.seed)
     obs, info = env.reset(seed=int(episode.seed), options={"road": road, "speed": sc.speed})
     ctx = ControlContext.from_env(env)

@@ -23,7 +23,6 @@ places.
 from __future__ import annotations
 
 import csv
-import json
 import re
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -37,6 +36,7 @@ from halfcar_env.params import DESIGN_NAMES, as_design_array
 
 from .controllers import Controller, Groundhook, Hybrid, Passive, Skyhook
 from .lqr import LQR, PreviewLQR
+from .runs import locate_run
 
 __all__ = ["CLASSICAL", "LEARNED", "LearnedPolicy", "PolicyError", "load_study_design", "make_policies", "make_policy"]
 
@@ -130,6 +130,15 @@ class LearnedPolicy(Controller):
         self.privileged = self.observation == "full_state"
         self.description = f"{algo.upper()} ({self.config.get('timesteps', '?')} steps, seed {self.config.get('seed', '?')})"
 
+    def wrap_env(self, env: Any) -> Any:
+        """The env wrapped as in training (rl-zoo3's ``env_wrapper``, e.g. TimeAwareObservation)."""
+        spec = self.config.get("env_wrapper")
+        if not spec:
+            return env
+        from .train import env_wrapper
+
+        return env_wrapper(spec)(env)
+
     def required_env(self) -> dict[str, Any]:
         """Space-defining env kwargs the scenario must share (absent: env default)."""
         return {k: self.train_env_kwargs[k] for k in _SPACE_KEYS if k in self.train_env_kwargs}
@@ -148,45 +157,36 @@ class LearnedPolicy(Controller):
 
 
 def _load_learned(algo: str, path: Path) -> tuple[Any, Any, dict[str, Any], Path]:
-    """(model, (mean, var, clip, eps) or None, config, model path); PolicyError on any problem."""
+    """(model, (mean, var, clip, eps) or None, config, model path); PolicyError on any problem.
+
+    ``path`` is a ``baselines.train`` output or an rl-zoo3 run (:mod:`baselines.runs`).
+    """
     import pickle
 
     import stable_baselines3 as sb3
 
-    model_path = path / "model.zip" if path.is_dir() else path
-    folder = model_path.parent
-    if not model_path.is_file():
-        raise PolicyError(f"{algo}: model file {model_path} does not exist")
-    config: dict[str, Any] = {}
-    cfg_path = folder / "config.json"
-    if cfg_path.is_file():
-        try:
-            config = json.loads(cfg_path.read_text(encoding="utf-8"))
-        except (OSError, json.JSONDecodeError) as exc:
-            raise PolicyError(f"{algo}: corrupt training config {cfg_path}: {exc}") from None
-        if config.get("algo", algo) != algo:
-            raise PolicyError(f"{model_path} was trained with {config['algo']!r}, not {algo!r}")
+    try:
+        run = locate_run(algo, path)
+    except ValueError as exc:
+        raise PolicyError(f"{algo}: {exc}") from None
     Algo = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
     try:
-        model = Algo.load(model_path, device="cpu")
+        model = Algo.load(run.model, device="cpu")
     except Exception as exc:  # any failure to unpickle or rebuild means a corrupt or foreign file
         detail = str(exc).strip().splitlines()[0][:200] if str(exc).strip() else ""
-        raise PolicyError(f"{algo}: cannot load model {model_path} (corrupt or not a {algo.upper()} "
+        raise PolicyError(f"{algo}: cannot load model {run.model} (corrupt or not a {algo.upper()} "
                           f"model): {type(exc).__name__}{': ' + detail if detail else ''}") from None  # fmt: skip
     obs_rms = None
-    vn_path = folder / "vecnormalize.pkl"
-    if vn_path.is_file():
+    if run.statistics is not None:
         try:
-            with open(vn_path, "rb") as f:
+            with open(run.statistics, "rb") as f:
                 vn = pickle.load(f)  # noqa: S301 - trusted files only (module docstring)
             rms = vn.obs_rms
             obs_rms = (np.asarray(rms.mean, dtype=np.float64), np.asarray(rms.var, dtype=np.float64),
                        float(vn.clip_obs), float(vn.epsilon)) if vn.norm_obs else None  # fmt: skip
         except Exception as exc:  # any unpickling failure means a corrupt file
-            raise PolicyError(f"{algo}: corrupt normalisation statistics {vn_path}: {type(exc).__name__}") from None
-    elif config.get("normalize"):
-        raise PolicyError(f"{algo}: {model_path} was trained with VecNormalize but {vn_path} is missing")
-    return model, obs_rms, config, model_path
+            raise PolicyError(f"{algo}: corrupt normalisation statistics {run.statistics}: {type(exc).__name__}") from None
+    return model, obs_rms, run.config, run.model
 
 
 # ---------------------------------------------------------------- specs

@@ -150,7 +150,7 @@ def as_design_array(designs: ArrayLike, *, check_bounds: bool = True) -> NDArray
         raise ValueError("designs must be real numbers, got complex values")
     try:
         X = np.asarray(designs, dtype=np.float64)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an int beyond float64
         raise ValueError(f"designs must be numbers [k_s, c_s, k_f, c_f, k_r, c_r] (eq. 19), got {designs!r}") from None
     if X.ndim == 1:
         X = X[None, :]

@@ -26,7 +26,8 @@ from numpy.typing import NDArray
 from pymoo.decomposition.asf import ASF
 
 import halfcar_env as hc
-from halfcar_env.util.io import atomic_write_text, write_csv
+from halfcar_env.road.csv import profile_text
+from halfcar_env.util.io import atomic_write_text, csv_text, write_csv, write_file_set
 
 from .problem import StudySettings, design_env
 from .study import CROSSOVER_PROB, HV_COLUMNS, HV_REFERENCE, MUTATION_PROB_VAR, StudyRun
@@ -66,24 +67,51 @@ def extreme_points(X: NDArray[np.float64], F: NDArray[np.float64]) -> list[dict[
 
 
 def write_outputs(run: StudyRun, out: Path, *, figures: bool = True) -> dict[str, Any]:
-    """Write every output of a finished ``run`` into ``out``; returns ``result.json``'s dict."""
+    """Write every output of a finished ``run`` into ``out``; returns ``result.json``'s dict.
+
+    All files are rendered in memory first and replace the previous outputs as one set
+    (``write_file_set``): a failure, e.g. a full disk, leaves the previous set complete.
+    """
+    from .figures import FIGURE_NAMES
+
     settings = run.settings
-    out = Path(out)
     X, F = run.front()
-    write_csv(out / "front.csv", (*DESIGN_HEADER, *OBJECTIVE_HEADER), np.hstack([X, F]).tolist())
-    write_csv(out / "hypervolume.csv", HV_COLUMNS, run.recorder.rows)
     extremes = extreme_points(X, F)
-    write_csv(out / "extremes.csv", EXTREMES_HEADER,
-              [(e["point"], e["role"], *e["x"].tolist(), *e["f"].tolist()) for e in extremes])  # fmt: skip
     env = design_env(settings.env)
     road: hc.Road = env.road
-    road.to_csv(out / "road.csv")
-
     paper_X = np.array([hc.PAPER_DESIGNS[k] for k in "ABCD"])
     paper_F_ours = np.asarray(env.evaluate(paper_X), dtype=np.float64)
+    result = _result(run, F, extremes, paper_F_ours)
+    files = {
+        "front.csv": csv_text((*DESIGN_HEADER, *OBJECTIVE_HEADER), np.hstack([X, F]).tolist()),
+        "hypervolume.csv": csv_text(HV_COLUMNS, run.recorder.rows),
+        "extremes.csv": csv_text(EXTREMES_HEADER, [(e["point"], e["role"], *e["x"].tolist(), *e["f"].tolist())
+                                                   for e in extremes]),  # fmt: skip
+        "road.csv": profile_text(road.x_nodes.tolist(), road.y_nodes.tolist()),
+        "result.json": json.dumps(result, indent=2, sort_keys=True) + "\n",
+    }
+    pngs: dict[str, bytes] = {}
+    if figures:
+        from .figures import render_figures
+
+        sim = hc.simulate(extremes[0]["x"], road, settings.speed, settings.dt, env.params)
+        pngs = render_figures(
+            road_inputs=sim.road_inputs, sim=sim, front_F=F, extremes=extremes, hv_rows=run.recorder.rows,
+            title=f"classes {'->'.join(settings.road_classes)}, {settings.segment_length:g} m each, "
+            f"road seed {settings.road_seed}",
+            paper_F=paper_F_ours,
+        )  # fmt: skip
+    files["report.md"] = _report_markdown(run, extremes, paper_F_ours, result, list(pngs))
+    write_file_set(out, {**{k: v.encode() for k, v in files.items()}, **pngs}, remove=FIGURE_NAMES)
+    return result
+
+
+def _result(run: StudyRun, F: NDArray[np.float64], extremes: list[dict[str, Any]],
+            paper_F_ours: NDArray[np.float64]) -> dict[str, Any]:  # fmt: skip
+    """``result.json``: the machine-readable summary of a finished study."""
     last = run.recorder.rows[-1]
-    result: dict[str, Any] = {
-        "settings": settings.to_dict(),
+    return {
+        "settings": run.settings.to_dict(),
         "generations_completed": run.generation,
         "evaluations": int(last[1]),
         "hypervolume": float(last[2]),
@@ -95,27 +123,6 @@ def write_outputs(run: StudyRun, out: Path, *, figures: bool = True) -> dict[str
         "paper_designs_on_this_road": {k: paper_F_ours[i].tolist() for i, k in enumerate("ABCD")},
         "timings_this_session": run.timings,
     }
-    atomic_write_text(out / "result.json", json.dumps(result, indent=2, sort_keys=True) + "\n")
-
-    fig_names: list[str] = []
-    if figures:
-        from .figures import write_figures
-
-        sim = hc.simulate(extremes[0]["x"], road, settings.speed, settings.dt, env.params)
-        paths = write_figures(
-            out,
-            road_inputs=sim.road_inputs,
-            sim=sim,
-            front_F=F,
-            extremes=extremes,
-            hv_rows=run.recorder.rows,
-            title=f"classes {'->'.join(settings.road_classes)}, {settings.segment_length:g} m each, "
-            f"road seed {settings.road_seed}",
-            paper_F=paper_F_ours,
-        )
-        fig_names = [p.name for p in paths]
-    atomic_write_text(out / "report.md", _report_markdown(run, extremes, paper_F_ours, result, fig_names))
-    return result
 
 
 def _fmt(v: float, digits: int = 4) -> str:

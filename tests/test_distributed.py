@@ -56,6 +56,7 @@ def test_in_process_default_imports_no_dask() -> None:
     assert r.returncode == 0, r.stderr
 
 
+@pytest.mark.slow
 def test_local_cluster_matches_in_process_bit_for_bit() -> None:
     rng = np.random.default_rng(11)
     X = hc.DESIGN_LOWER + rng.random((37, 6)) * (hc.DESIGN_UPPER - hc.DESIGN_LOWER)
@@ -71,6 +72,7 @@ def test_local_cluster_matches_in_process_bit_for_bit() -> None:
             map_tasks(_fail_on_two, [1, 2, 3], client=client)
 
 
+@pytest.mark.slow
 def test_bad_cluster_requests() -> None:
     with pytest.raises(ValueError, match="not both"):
         with dask_client(workers=2, scheduler="tcp://127.0.0.1:1"):

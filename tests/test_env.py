@@ -110,10 +110,11 @@ def test_info_contents_control() -> None:
     _, info = env.reset(seed=0)
     assert set(info) >= {"state", "t", "road_seed"}
     _, reward, _, _, info = env.step(np.array([0.5, -0.5], np.float32))
-    assert set(info) >= {"rewards", "reward_vector", "state", "travel_limit_hits", "tire_liftoffs",
-                         "actuator_force", "actuator_power", "damping", "t"}  # fmt: skip
-    assert set(info["rewards"]) == {"seat_acc", "tire_front", "tire_rear", "effort"}
-    np.testing.assert_allclose(sum(info["rewards"].values()), reward, rtol=1e-12)
+    terms = ("reward_seat_acc", "reward_tire_front", "reward_tire_rear", "reward_effort")
+    assert set(info) >= {*terms, "reward_vector", "state", "travel_limit_hits", "tire_liftoffs",
+                         "actuator_force", "actuator_power", "damping", "t", "road_seed"}  # fmt: skip
+    assert set(info) >= {"state", "t", "road_seed"}  # every reset-info key is a step-info key too
+    np.testing.assert_allclose(sum(info[k] for k in terms), reward, rtol=1e-12)
     assert info["reward_vector"].shape == (3,) and (info["reward_vector"] <= 0).all()
     assert info["state"].shape == (10,) and info["state"].dtype == np.float64
     # lag 10 ms, 10 substeps of 1 ms: the force reached 1 - e^-1 of the command
@@ -399,6 +400,7 @@ def test_sb3_ppo_smoke_training() -> None:
     assert env.action_space.contains(action)
 
 
+@pytest.mark.slow
 def test_rl_zoo3_train_starts(tmp_path: Path) -> None:
     """The documented command (rl-zoo3's default PPO settings) trains ~2k steps, ~6 s."""
     cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "HalfCarRoad-v0",

@@ -85,6 +85,7 @@ def test_held_out_reported_separately(tmp_path: Path, tiny_suite: Path, capsys) 
     assert "Held-out seeds" in (out / "leaderboard.md").read_text()
 
 
+@pytest.mark.slow
 def test_dask_matches_in_process(tmp_path: Path, tiny_suite: Path, capsys) -> None:
     a, b = tmp_path / "a", tmp_path / "b"
     args = ["--suite", str(tiny_suite), "--policies", "skyhook,lqr", "--no-plots", "--chunk", "1"]

@@ -117,6 +117,7 @@ def test_same_seed_gives_byte_identical_front(tmp_path: Path) -> None:
     assert a != (tmp_path / "c" / "front.csv").read_bytes()  # the seed matters
 
 
+@pytest.mark.slow
 def test_killed_and_resumed_equals_uninterrupted(tmp_path: Path) -> None:
     args = ["run", "--pop-size", "40", "--generations", "300", "--seed", "3", "--quiet", "--no-figures"]
     whole, killed = tmp_path / "whole", tmp_path / "killed"
@@ -219,6 +220,7 @@ def test_min_f1_is_at_least_as_good_as_paper_design_a(quick: Path) -> None:
 # ------------------------------------------------------------------- Dask
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_gives_the_same_front(tmp_path: Path) -> None:
     settings = StudySettings(pop_size=24, generations=12, seed=4)
     run_study(settings, tmp_path / "local", RunOptions(quiet=True, figures=False))
@@ -226,6 +228,7 @@ def test_dask_local_cluster_gives_the_same_front(tmp_path: Path) -> None:
     assert (tmp_path / "dask" / "front.csv").read_bytes() == (tmp_path / "local" / "front.csv").read_bytes()
 
 
+@pytest.mark.slow
 def test_seeds_summary(tmp_path: Path) -> None:
     assert _run("--pop-size", "12", "--generations", "4", "--seeds", "1,2,3", "--quiet", "--no-figures",
                 "--out", str(tmp_path)) == 0  # fmt: skip

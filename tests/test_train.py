@@ -7,13 +7,14 @@ import json
 import math
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
 from baselines import train
 from baselines.evaluate import compatibility
 from baselines.leaderboard import main as leaderboard
-from baselines.policies import LearnedPolicy, make_policy
+from baselines.policies import LearnedPolicy, PolicyError, make_policy
 from baselines.suites import load_suite
 
 SMALL_PPO = """\
@@ -125,3 +126,74 @@ def _exit_status(argv: list[str]) -> int:
         return train.main(argv)
     except SystemExit as exc:
         return int(exc.code or 0)
+
+
+@pytest.fixture(scope="module")
+def zoo_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """README's rl-zoo3 command (our hyperparameters, VecNormalize), a tiny budget."""
+    import os
+    import subprocess
+    import sys
+
+    root = Path(__file__).resolve().parents[1]
+    tmp = tmp_path_factory.mktemp("zoo")
+    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "HalfCarRoad-v0", "--gym-packages",
+           "halfcar_env", "-n", "1024", "-conf", str(root / "baselines" / "hyperparams" / "ppo.yml"), "-f",
+           str(tmp / "logs"), "--seed", "0", "--device", "cpu", "--eval-freq", "-1",
+           "--env-kwargs", "segment_length:20.0"]  # fmt: skip
+    res = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp, timeout=600,
+                         env={**os.environ, "PYTHONPATH": str(root)})  # fmt: skip
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-3000:]
+    (run,) = (tmp / "logs" / "ppo").glob("HalfCarRoad-v0_*")
+    return run
+
+
+@pytest.mark.slow
+def test_zoo_run_is_scored_with_its_normalisation(zoo_run: Path) -> None:
+    policy = LearnedPolicy("ppo", zoo_run)
+    assert policy.obs_rms is not None  # found under HalfCarRoad-v0/vecnormalize.pkl
+    assert policy.train_env_kwargs == {"segment_length": 20.0}
+    same = LearnedPolicy("ppo", zoo_run / "HalfCarRoad-v0.zip")
+    np.testing.assert_array_equal(same.obs_rms[0], policy.obs_rms[0])
+
+
+@pytest.mark.slow
+def test_zoo_run_without_its_statistics_is_refused(zoo_run: Path, tmp_path: Path) -> None:
+    import shutil
+
+    copy = tmp_path / "run"
+    shutil.copytree(zoo_run, copy)
+    (copy / "HalfCarRoad-v0" / "vecnormalize.pkl").unlink()
+    with pytest.raises(PolicyError, match="trained with VecNormalize, but its statistics .* are missing"):
+        make_policy(f"ppo:{copy}")
+
+
+@pytest.mark.slow
+def test_zoo_enjoy_runs(zoo_run: Path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    root = Path(__file__).resolve().parents[1]
+    cmd = [sys.executable, "-m", "rl_zoo3.enjoy", "--algo", "ppo", "--env", "HalfCarRoad-v0", "--gym-packages",
+           "halfcar_env", "-f", str(zoo_run.parent.parent), "-n", "100", "--no-render", "--device", "cpu",
+           "--env-kwargs", "segment_length:20.0"]  # fmt: skip
+    res = subprocess.run(cmd, capture_output=True, text=True, cwd=zoo_run.parent.parent.parent, timeout=600,
+                         env={**os.environ, "PYTHONPATH": str(root)})  # fmt: skip
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-3000:]
+
+
+@pytest.mark.slow
+def test_train_supports_rl_zoo3_env_wrapper(tmp_path: Path) -> None:
+    hp = tmp_path / "ppo.yml"
+    hp.write_text("HalfCarRoad-v0:\n  n_envs: 2\n  policy: MlpPolicy\n  n_steps: 64\n  batch_size: 64\n"
+                  "  env_wrapper:\n    - gymnasium.wrappers.TimeAwareObservation:\n        normalize_time: true\n")
+    out = tmp_path / "run"
+    code = train.main(["--algo", "ppo", "--timesteps", "128", "--out", str(out), "--hyperparams", str(hp),
+                       "--env-kwargs", "segment_length=20.0", "--no-progress"])  # fmt: skip
+    assert code == 0
+    policy = LearnedPolicy("ppo", out)
+    assert policy.model.observation_space.shape == (12,)  # 11 sensors + the time entry
+    env = policy.wrap_env(gym.make("HalfCarRoad-v0", segment_length=20.0))
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (12,) and policy.act(obs, {}).shape == (2,)

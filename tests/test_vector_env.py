@@ -56,9 +56,10 @@ def test_vector_env_equals_single_envs(n: int, kwargs: dict) -> None:
         for i, env in singles.items():
             o1, r1, te1, tr1, i1 = env.step(actions[i])
             assert (r1, te1, tr1) == (rew[i], term[i], trunc[i])
-            np.testing.assert_array_equal(i1["state"], info["state"][i])
-            np.testing.assert_array_equal(i1["reward_vector"], info["reward_vector"][i])
-            assert i1["tire_liftoffs"] == info["tire_liftoffs"][i]
+            step_info = info["final_info"] if te1 or tr1 else info  # Sync semantics: reset info on top
+            np.testing.assert_array_equal(i1["state"], step_info["state"][i])
+            np.testing.assert_array_equal(i1["reward_vector"], step_info["reward_vector"][i])
+            assert i1["tire_liftoffs"] == step_info["tire_liftoffs"][i]
             if te1 or tr1:
                 ends += 1
                 np.testing.assert_array_equal(o1, info["final_obs"][i])
@@ -66,6 +67,48 @@ def test_vector_env_equals_single_envs(n: int, kwargs: dict) -> None:
                 o1, _ = env.reset()
             np.testing.assert_array_equal(o1, obs[i])
     assert ends >= len(lanes)
+
+
+def assert_infos_equal(a: dict, b: dict, where: str = "info") -> None:
+    """Same keys, and per key the same values, dtypes and shapes (recursively)."""
+    assert set(a) == set(b), (where, sorted(set(a) ^ set(b)))
+    for key in a:
+        x, y = a[key], b[key]
+        if isinstance(x, dict):
+            assert_infos_equal(x, y, f"{where}[{key!r}]")
+        elif isinstance(x, np.ndarray) and x.dtype == object:
+            assert y.dtype == object and x.shape == y.shape, (where, key)
+            for u, v in zip(x, y):
+                assert (u is None and v is None) or np.array_equal(u, v), (where, key)
+        else:
+            x, y = np.asarray(x), np.asarray(y)
+            assert x.dtype == y.dtype and x.shape == y.shape, (where, key, x.dtype, y.dtype, x.shape, y.shape)
+            np.testing.assert_array_equal(x, y, err_msg=f"{where}[{key!r}]")
+
+
+@pytest.mark.parametrize("autoreset", ["same_step", "next_step"])
+@pytest.mark.parametrize("kwargs", [{}, {"actuator": "semi_active", "terminate_on_limit": True, "travel_limit": 0.01},
+                                    {"mode": "design"}])
+def test_infos_match_sync_vector_env_key_for_key(autoreset: str, kwargs: dict) -> None:
+    """Native vector env == Gymnasium's SyncVectorEnv of single envs: obs, rewards, flags and
+    infos (masks, final_obs, final_info, reset infos on autoreset steps), in both modes."""
+    n = 3
+    native = make_vec(n, autoreset_mode=autoreset, **kwargs)
+    sync = gym.make_vec("HalfCarRoad-v0", num_envs=n, vectorization_mode="sync",
+                        vector_kwargs={"autoreset_mode": AutoresetMode[autoreset.upper()]}, **{**SHORT, **kwargs})  # fmt: skip
+    (o1, i1), (o2, i2) = native.reset(seed=5), sync.reset(seed=5)
+    np.testing.assert_array_equal(o1, o2)
+    assert_infos_equal(i1, i2, "reset")
+    rng = np.random.default_rng(3)
+    ends = 0
+    for k in range(3 if kwargs.get("mode") == "design" else 180):
+        actions = rng.uniform(-1.2, 1.2, native.action_space.shape).astype(np.float32)
+        r1, r2 = native.step(actions), sync.step(actions)
+        for x, y in zip(r1[:4], r2[:4]):
+            np.testing.assert_array_equal(x, y)
+        assert_infos_equal(r1[4], r2[4], f"step {k}")
+        ends += int((r1[2] | r1[3]).sum())
+    assert ends >= n
 
 
 def test_next_step_autoreset_and_vector_wrappers() -> None:
@@ -123,7 +166,7 @@ def test_vector_design_mode() -> None:
     u = venv.unwrapped
     road = u._roads[0]
     ref = hc.evaluate_designs(hc.design_from_unit(actions), road, u.speed, u.dt, u.params)
-    np.testing.assert_array_equal(info["objectives"], ref)
+    np.testing.assert_array_equal(info["final_info"]["objectives"], ref)  # SAME_STEP: the step's info
     single = gym.make("HalfCarRoad-v0", mode="design", **SHORT)
     single.reset(seed=0)
     for i in range(6):

@@ -12,6 +12,7 @@ single env and the native vector env share them.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, fields
 from typing import Any, Final
@@ -139,7 +140,7 @@ class EnvConfig:
         """Time samples of this config's road at its speed and dt (eq. 20's run)."""
         seg = self.segment_length
         length = float(sum(seg)) if isinstance(seg, tuple) else seg * len(self.road_classes)
-        return int(length / self.speed / self.dt) + 1
+        return math.floor(length / self.speed / self.dt + 1e-9) + 1  # as Road.n_samples counts
 
     @property
     def weights(self) -> dict[str, float]:

@@ -24,6 +24,7 @@ from ..kernels.layout import REWARD_TERMS
 
 __all__ = [
     "DEFAULT_REWARD_WEIGHTS",
+    "REWARD_INFO_KEYS",
     "REWARD_SCALES",
     "REWARD_TERMS",
     "design_reward",
@@ -35,6 +36,8 @@ DEFAULT_REWARD_WEIGHTS: Final[dict[str, float]] = {
     "seat_acc": 1.0, "tire_front": 0.5, "tire_rear": 0.5, "effort": 0.1,
 }  # fmt: skip
 assert tuple(DEFAULT_REWARD_WEIGHTS) == REWARD_TERMS
+#: The step-info keys of the weighted terms (flat, so vector infos are arrays only).
+REWARD_INFO_KEYS: Final[tuple[str, ...]] = tuple(f"reward_{term}" for term in REWARD_TERMS)
 #: Normalisers of the objective terms: seat acceleration [m/s^2], tire deflections [m].
 #: (The effort term is normalised by ``max_force``.)
 REWARD_SCALES: Final[dict[str, float]] = {"seat_acc": 1.0, "tire_front": 0.005, "tire_rear": 0.005}

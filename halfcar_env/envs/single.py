@@ -7,9 +7,12 @@ envs/config.py's, shared with the native vector env, so both run the same code p
 
 from __future__ import annotations
 
+import reprlib
+from dataclasses import replace
 from typing import Any
 
 import gymnasium as gym
+from gymnasium.envs.registration import EnvSpec
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -188,6 +191,29 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
             return np.ones(3)
         return observation_layout(self.config.observation, self.config.n_preview)[1]
 
+    # -- the spec reports this env's episode length (TimeAwareObservation reads it); no
+    # TimeLimit is applied, so a longer road from reset options still runs to its end
+    @property
+    def spec(self) -> EnvSpec | None:
+        spec = self.__dict__.get("_spec")
+        return None if spec is None else replace(spec, max_episode_steps=self.max_episode_steps)
+
+    @spec.setter
+    def spec(self, value: EnvSpec | None) -> None:
+        self.__dict__["_spec"] = value
+
+    @property
+    def max_episode_steps(self) -> int:
+        """Steps of an episode on the configured road at the configured speed (design mode: 1)."""
+        if self._design_mode:
+            return 1
+        return (self.config.road_samples() - 1) // self.config.n_sub
+
+    @property
+    def _road_seed_info(self) -> int:
+        """info["road_seed"]: the episode road's seed, -1 for a Road given in reset options."""
+        return -1 if self.road_seed is None else self.road_seed
+
     # -- reset ---------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
               ) -> tuple[NDArray[np.float32], dict[str, Any]]:  # fmt: skip
@@ -198,7 +224,7 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
         speed = opts.get("speed", cfg.speed)
         episode_speed_check(cfg, road, speed, self._checked)
         self.road, self.road_seed, self.speed = road, road_seed, speed
-        info: dict[str, Any] = {"road_seed": road_seed, "t": 0.0}
+        info: dict[str, Any] = {"road_seed": self._road_seed_info, "t": 0.0}
         if self._design_mode:
             obs = np.zeros(3, dtype=np.float32)
         else:
@@ -227,7 +253,9 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
         v = out[:, 0].tolist()
         obs = obs_n[0]
         self._last_obs = obs
-        return obs, v[_REWARD], v[_TERMINATED] > 0.0, v[_TRUNCATED] > 0.0, step_info(v, vec[0])
+        info = step_info(v, vec[0])
+        info["road_seed"] = self._road_seed_info
+        return obs, v[_REWARD], v[_TERMINATED] > 0.0, v[_TRUNCATED] > 0.0, info
 
     def _design_step(self, a: NDArray[np.float64]) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         if not np.isfinite(a).all():
@@ -238,7 +266,8 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
         reward = float(design_reward(norm, self.config.reward_weights))
         obs = np.clip(norm, 0.0, OBS_BOUND).astype(np.float32)
         self._last_obs = obs
-        info = {"design": design, "objectives": f, "normalised_objectives": norm, "reward_vector": -f, "t": 0.0}
+        info = {"design": design, "objectives": f, "normalised_objectives": norm, "reward_vector": -f, "t": 0.0,
+                "road_seed": self._road_seed_info}  # fmt: skip
         return obs, reward, True, False, info
 
     # -- design mode helpers -------------------------------------------------------------
@@ -287,10 +316,12 @@ HalfCarRoadEnv.__doc__ = (HalfCarRoadEnv.__doc__ or "").replace("<<SENSOR_TABLE>
 
 def step_info(v: list[float], w: NDArray[np.float64]) -> dict[str, Any]:
     """The control-step info of one env from its kernel outputs (``v``: out[:, i] as a list,
-    ``w``: its fresh vec row, so slices of it are this step's own)."""
+    ``w``: its fresh vec row, so slices of it are this step's own). The native vector env
+    builds the same keys as arrays; a test holds both to SyncVectorEnv's batching."""
     r = _TERMS
     return {
-        "rewards": {"seat_acc": v[r], "tire_front": v[r + 1], "tire_rear": v[r + 2], "effort": v[r + 3]},
+        "reward_seat_acc": v[r], "reward_tire_front": v[r + 1], "reward_tire_rear": v[r + 2],
+        "reward_effort": v[r + 3],
         "reward_vector": w[_RV],
         "state": w[_STATE],
         "travel_limit_hits": int(v[_HITS]),
@@ -308,17 +339,17 @@ def as_action(action: ArrayLike, shape: tuple[int, ...]) -> NDArray[np.float64]:
         a = action if type(action) is np.ndarray else np.asarray(action)
         kind = a.dtype.kind
         if kind == "c":
-            raise ValueError(f"action must be real numbers with shape {shape}, got complex values {action!r}")
+            raise ValueError(f"action must be real numbers with shape {shape}, got complex values {reprlib.repr(action)}")
         if kind not in "fiu":  # bools, strings, objects: numbers only
             if kind == "b" or kind in "SUV":
                 raise TypeError
             a = np.asarray(a, dtype=np.float64)
         else:
             a = a.astype(np.float64, copy=False)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:  # OverflowError: ints beyond float64
         if isinstance(exc, ValueError) and "complex" in str(exc):
             raise
-        raise ValueError(f"action must be an array of numbers with shape {shape}, got {action!r}") from None
+        raise ValueError(f"action must be an array of finite numbers with shape {shape}, got {reprlib.repr(action)}") from None
     if a.shape != shape:
         raise ValueError(f"action must have shape {shape}, got {a.shape}")
     return a

@@ -43,16 +43,53 @@ from ..simulate import evaluate_designs
 from ..util.memory import check_memory
 from .config import EnvConfig, draw_road, episode_speed_check, parse_reset_options
 from .observations import OBS_BOUND
-from .rewards import design_reward
+from .rewards import REWARD_INFO_KEYS, design_reward
 from .single import as_action
 
 AUTORESET_MODES: Final[dict[str, AutoresetMode]] = {
     "same_step": AutoresetMode.SAME_STEP, "next_step": AutoresetMode.NEXT_STEP,
 }  # fmt: skip
-_INFO_KEYS: Final[tuple[str, ...]] = (
-    "rewards", "reward_vector", "state", "travel_limit_hits", "tire_liftoffs",
-    "actuator_force", "actuator_power", "damping", "t",
-)  # fmt: skip
+def _with_masks(infos: dict[str, NDArray[Any]], mask: NDArray[np.bool_]) -> dict[str, Any]:
+    """Per-env info arrays as SyncVectorEnv batches them for the envs in ``mask``.
+
+    Values are kept where ``mask`` holds and zero elsewhere; every key gets its ``_key``
+    mask (a fresh array each, as Sync's ``_add_info`` creates them).
+    """
+    out: dict[str, Any] = {}
+    everyone = bool(mask.all())
+    for key, value in infos.items():
+        if everyone:
+            out[key] = value
+        else:
+            out[key] = np.zeros_like(value)
+            out[key][mask] = value[mask]
+        out["_" + key] = mask.copy()
+    return out
+
+
+def _merged(step: dict[str, NDArray[Any]], reset: dict[str, NDArray[Any]], ids: NDArray[np.int64],
+            n: int) -> dict[str, Any]:  # fmt: skip
+    """Top-level infos of a step in which envs ``ids`` were reset: Sync reports their reset
+    info (``reset`` holds one row per id) and masks their step-only keys out."""
+    stepped = np.ones(n, dtype=bool)
+    stepped[ids] = False
+    out = _with_masks(step, stepped) if stepped.any() else {}  # a key no env reported is absent
+    for key, value in reset.items():
+        if key not in out:
+            out[key] = np.zeros((n, *value.shape[1:]), dtype=value.dtype)
+            out["_" + key] = np.zeros(n, dtype=bool)
+        out[key][ids] = value
+        out["_" + key][ids] = True
+    return out
+
+
+def _final(obs: NDArray[np.float32], step: dict[str, NDArray[Any]], done: NDArray[np.bool_]) -> dict[str, Any]:
+    """``final_obs`` / ``final_info`` of the envs that ended this step (SAME_STEP)."""
+    final_obs = np.full(done.size, None, dtype=object)
+    for i in np.flatnonzero(done):
+        final_obs[i] = obs[i].copy()
+    return {"final_obs": final_obs, "_final_obs": done.copy(), "final_info": _with_masks(step, done),
+            "_final_info": done.copy()}  # fmt: skip
 
 
 def _autoreset_mode(value: Any) -> AutoresetMode:
@@ -129,12 +166,14 @@ class HalfCarRoadVectorEnv(VectorEnv):
             self._np_random, self._np_random_seed = seeding.np_random(seeds[0])
         opts = parse_reset_options(options, self.config)
         ids = np.arange(n)
-        obs = self._reset_lanes(ids, opts)
+        obs, info = self._reset_lanes(ids, opts)
         self._pending[:] = False
-        return obs, {"road_seed": self.road_seeds.copy(), "_road_seed": self._ones.copy()}
+        return obs, _with_masks(info, np.ones(n, dtype=bool))
 
-    def _reset_lanes(self, ids: NDArray[np.int64], opts: dict[str, Any]) -> NDArray[np.float32]:
-        """Draw roads for lanes ids, put them at rest; their observations (m, obs_dim)."""
+    def _reset_lanes(self, ids: NDArray[np.int64], opts: dict[str, Any]
+                     ) -> tuple[NDArray[np.float32], dict[str, NDArray[Any]]]:  # fmt: skip
+        """Draw roads for lanes ids, put them at rest: their observations (m, obs_dim) and
+        reset infos (a row per lane, the single env's reset info keys)."""
         cfg = self.config
         speed = opts.get("speed", cfg.speed)
         keep = self._design_mode or self.render_mode is not None
@@ -165,10 +204,12 @@ class HalfCarRoadVectorEnv(VectorEnv):
                 self._roads[i] = road if keep else None
                 if self._batch is not None:
                     self._batch.load_road([i], road, speed, cfg.dt, cfg.params.wheelbase)
+        info = {"road_seed": self.road_seeds[ids], "t": np.zeros(ids.size)}
         if self._batch is None:
-            return np.zeros((ids.size, 3), dtype=np.float32)
+            return np.zeros((ids.size, 3), dtype=np.float32), info
         S0 = equilibrium(np.array(cfg.passive_design), cfg.params, self._batch.road_start(ids))
-        return self._batch.reset(ids, S0)
+        info["state"] = np.ascontiguousarray(S0[:10].T)
+        return self._batch.reset(ids, S0), info
 
     # -- step ------------------------------------------------------------------------------
     def step(self, actions: ArrayLike) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_],
@@ -184,39 +225,39 @@ class HalfCarRoadVectorEnv(VectorEnv):
         rewards = out[L.OUT_REWARD].copy()
         terminated = out[L.OUT_TERMINATED] > 0.0
         truncated = out[L.OUT_TRUNCATED] > 0.0
-        infos = self._infos(out, vec)
+        return self._autoreset(obs, rewards, terminated, truncated, self._step_infos(out, vec))
+
+    def _autoreset(self, obs: NDArray[np.float32], rewards: NDArray[np.float64], terminated: NDArray[np.bool_],
+                   truncated: NDArray[np.bool_], step: dict[str, NDArray[Any]]
+                   ) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_],
+                              dict[str, Any]]:  # fmt: skip
+        """Gymnasium's SyncVectorEnv autoreset semantics, key for key, over one batched step."""
+        n = self.num_envs
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
-            pending = self._pending
-            if pending.any():
-                ids = np.flatnonzero(pending)
-                obs[ids] = self._reset_lanes(ids, {})
+            ids = np.flatnonzero(self._pending)  # ended last step: reset now, action ignored
+            infos = _with_masks(step, np.ones(n, dtype=bool))
+            if ids.size:
+                obs[ids], reset = self._reset_lanes(ids, {})
                 rewards[ids] = 0.0
                 terminated[ids] = False
                 truncated[ids] = False
-                for key in _INFO_KEYS:
-                    infos["_" + key] = ~pending
+                infos = _merged(step, reset, ids, n)
             self._pending = terminated | truncated
             return obs, rewards, terminated, truncated, infos
         done = terminated | truncated
-        if done.any():
-            ids = np.flatnonzero(done)
-            final_obs = np.full(self.num_envs, None, dtype=object)
-            for i in ids:
-                final_obs[i] = obs[i].copy()
-            final_info = {k: v for k, v in infos.items() if not k.startswith("_")}
-            final_info.update({"_" + k: done.copy() for k in final_info})
-            infos["final_obs"], infos["_final_obs"] = final_obs, done.copy()
-            infos["final_info"], infos["_final_info"] = final_info, done.copy()
-            obs[ids] = self._reset_lanes(ids, {})
-        return obs, rewards, terminated, truncated, infos
+        if not done.any():
+            return obs, rewards, terminated, truncated, _with_masks(step, np.ones(n, dtype=bool))
+        ids = np.flatnonzero(done)
+        final = _final(obs, step, done)
+        obs[ids], reset = self._reset_lanes(ids, {})
+        return obs, rewards, terminated, truncated, {**_merged(step, reset, ids, n), **final}
 
-    def _infos(self, out: NDArray[np.float64], vec: NDArray[np.float64]) -> dict[str, Any]:
-        # out and vec are fresh every step, so their rows / column slices can be handed out
-        m = self._ones.copy()  # one all-True mask shared by this step's keys
+    def _step_infos(self, out: NDArray[np.float64], vec: NDArray[np.float64]) -> dict[str, NDArray[Any]]:
+        """The single env's step info keys as arrays over envs (out and vec are fresh every step,
+        so their rows and column slices can be handed out)."""
         r = L.OUT_REWARD_TERMS
-        infos: dict[str, Any] = {
-            "rewards": {"seat_acc": out[r], "tire_front": out[r + 1], "tire_rear": out[r + 2], "effort": out[r + 3],
-                        "_seat_acc": m, "_tire_front": m, "_tire_rear": m, "_effort": m},
+        return {
+            **{key: out[r + j] for j, key in enumerate(REWARD_INFO_KEYS)},
             "reward_vector": vec[:, L.VEC["reward_vector"]],
             "state": vec[:, L.VEC["state"]],
             "travel_limit_hits": out[L.OUT_EPISODE_HITS].astype(np.int64),
@@ -225,10 +266,8 @@ class HalfCarRoadVectorEnv(VectorEnv):
             "actuator_power": out[L.OUT_MEAN_POWER],
             "damping": vec[:, L.VEC["damping"]],
             "t": out[L.OUT_T],
-        }  # fmt: skip
-        for key in _INFO_KEYS:
-            infos["_" + key] = m
-        return infos
+            "road_seed": self.road_seeds.copy(),
+        }
 
     def _design_step(self, a: NDArray[np.float64]) -> tuple[NDArray[np.float32], NDArray[np.float64],
                                                             NDArray[np.bool_], NDArray[np.bool_], dict[str, Any]]:  # fmt: skip
@@ -237,14 +276,26 @@ class HalfCarRoadVectorEnv(VectorEnv):
             raise ValueError(f"action of env {bad} is not finite: {a[bad]!r}")
         if self._roads[0] is None:
             raise RuntimeError("call reset() before step()")
-        m = self._ones
+        n = self.num_envs
         if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._pending.all():
             # the step after a one-step design episode only resets (action ignored)
             self._pending[:] = False
-            obs = self._reset_lanes(np.arange(self.num_envs), {})
-            zeros = np.zeros(self.num_envs, dtype=bool)
-            return obs, np.zeros(self.num_envs), zeros, zeros.copy(), {}
+            obs, reset = self._reset_lanes(np.arange(n), {})
+            zeros = np.zeros(n, dtype=bool)
+            return obs, np.zeros(n), zeros, zeros.copy(), _with_masks(reset, np.ones(n, dtype=bool))
         designs = design_from_unit(np.clip(a, -1.0, 1.0))
+        f, ref = self._design_objectives(designs)
+        norm = f / ref
+        rewards = design_reward(norm, self.config.reward_weights)
+        final = np.clip(norm, 0.0, OBS_BOUND).astype(np.float32)
+        terminated = np.ones(n, dtype=bool)
+        truncated = np.zeros(n, dtype=bool)
+        step = {"design": designs, "objectives": f, "normalised_objectives": norm, "reward_vector": -f,
+                "t": np.zeros(n), "road_seed": self.road_seeds.copy()}  # fmt: skip
+        return self._autoreset(final, rewards, terminated, truncated, step)
+
+    def _design_objectives(self, designs: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(f, f of DEFAULT_DESIGN) per env: one evaluate_designs call per distinct (road, speed)."""
         f = np.empty((self.num_envs, 3))
         ref = np.empty((self.num_envs, 3))
         groups: dict[tuple[int, float], list[int]] = {}
@@ -259,26 +310,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
                 self._ref = {key: evaluate_designs(np.asarray(DEFAULT_DESIGN), road, speed,
                                                    self.config.dt, self.config.params)[0]}  # fmt: skip
             ref[idx] = self._ref[key]
-        norm = f / ref
-        rewards = design_reward(norm, self.config.reward_weights)
-        final = np.clip(norm, 0.0, OBS_BOUND).astype(np.float32)
-        terminated = np.ones(self.num_envs, dtype=bool)
-        truncated = np.zeros(self.num_envs, dtype=bool)
-        infos: dict[str, Any] = {"design": designs, "objectives": f, "normalised_objectives": norm,
-                                 "reward_vector": -f, "_design": m.copy(), "_objectives": m.copy(),
-                                 "_normalised_objectives": m.copy(), "_reward_vector": m.copy()}  # fmt: skip
-        if self.autoreset_mode == AutoresetMode.SAME_STEP:
-            final_obs = np.empty(self.num_envs, dtype=object)
-            for i in range(self.num_envs):
-                final_obs[i] = final[i]
-            infos["final_obs"], infos["_final_obs"] = final_obs, m.copy()
-            infos["final_info"] = {k: v for k, v in infos.items() if not k.startswith(("_", "final"))}
-            infos["_final_info"] = m.copy()
-            obs = self._reset_lanes(np.arange(self.num_envs), {})
-        else:
-            obs = final
-            self._pending[:] = True
-        return obs, rewards, terminated, truncated, infos
+        return f, ref
 
     # -- misc ---------------------------------------------------------------------------------
     def evaluate(self, designs: ArrayLike) -> NDArray[np.float64]:

@@ -15,13 +15,16 @@ from collections.abc import Callable, Iterable
 from ..util.io import atomic_write_text
 from ..util.validate import Range
 
-__all__ = ["HEADER", "HEIGHT_RANGE", "MIN_SPACING", "read_profile", "write_profile"]
+__all__ = ["HEADER", "HEIGHT_RANGE", "LENGTH_RANGE", "MIN_SPACING", "profile_text", "read_profile", "write_profile"]
 
 HEADER = "distance [m],height [m]"
 #: Plausible road heights [m] (relative or absolute elevations alike).
 HEIGHT_RANGE = Range(-1e4, 1e4, "m", low_inclusive=True)
 #: Smallest spacing of measured points [m]: closer points make the spline's slopes overflow.
 MIN_SPACING = 1e-9
+#: Plausible length of a measured road [m] (its last distance minus its first): far longer
+#: spans overflow the spline (NaN slopes from ~1e155 m) and the sample count.
+LENGTH_RANGE = Range(0.0, 1e7, "m")
 
 
 def read_profile(path: str | os.PathLike[str]) -> tuple[list[float], list[float]]:
@@ -81,16 +84,20 @@ def _add_row(row: list[str], xs: list[float], ys: list[float], state: dict, fail
     assert xd is not None and yd is not None
     if not HEIGHT_RANGE.contains(yd):
         raise fail(f"height {yd!r} is outside the plausible range {HEIGHT_RANGE.describe()}")
-    if xs and not xd >= xs[-1] + MIN_SPACING:
+    if xs and not xd - xs[-1] >= MIN_SPACING:  # not xd >= xs[-1] + MIN_SPACING: that sum rounds at 1e10 m
         raise fail(f"distance {xd!r} is not greater than the previous {xs[-1]!r} by at least {MIN_SPACING:g} m")
     xs.append(xd)
     ys.append(yd)
 
 
+def profile_text(x: Iterable[float], y: Iterable[float]) -> str:
+    """``distance [m],height [m]`` rows (17 significant digits: reading back gives the same doubles)."""
+    return HEADER + "\n" + "".join(f"{xi:.17g},{yi:.17g}\n" for xi, yi in zip(x, y))
+
+
 def write_profile(path: str | os.PathLike[str], x: Iterable[float], y: Iterable[float]) -> None:
-    """Write ``distance [m],height [m]`` rows (shortest round-trip floats), atomically."""
-    body = "".join(f"{xi:.17g},{yi:.17g}\n" for xi, yi in zip(x, y))
-    atomic_write_text(path, HEADER + "\n" + body)
+    """Write :func:`profile_text` to ``path`` atomically."""
+    atomic_write_text(path, profile_text(x, y))
 
 
 def _to_float(cell: str) -> float | None:

@@ -84,7 +84,7 @@ _NODES_PER_WAVELENGTH = 16
 def check_band(band: Any) -> tuple[float, float]:
     try:
         lo, hi = (float(b) for b in band)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ValueError(f"band must be a pair (n_lo, n_hi) [cycle/m], got {band!r}") from None
     if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < lo < hi):
         raise ValueError(f"band must satisfy 0 < n_lo < n_hi (finite) [cycle/m], got {band!r}")
@@ -154,15 +154,24 @@ def harmonic_amplitudes(
     """
     length = positive("segment length", length)
     n_lo, n_hi = check_band(band)
-    span = (n_hi - n_lo) * length
-    # The tiny relative shave stops float noise (e.g. 282.00000000000006) adding a bin.
-    m = max(1, math.ceil(span * (1.0 - 1e-12)))
-    dn = (n_hi - n_lo) / m
+    m, dn = _bins(length, (n_lo, n_hi))
     edges = n_lo + dn * np.arange(m + 1, dtype=np.float64)
     edges[-1] = n_hi
     amplitudes = np.sqrt(2.0 * psd_integral(edges[:-1], edges[1:], gd_n0, w))  # eq. (3)
     centres = n_lo + dn * (np.arange(m, dtype=np.float64) + 0.5)
     return centres, amplitudes, dn
+
+
+def _bins(length: float, band: tuple[float, float]) -> tuple[int, float]:
+    """The M = ceil((n_hi - n_lo) L) bins of eq. (3) and their width dn, memory checked first."""
+    n_lo, n_hi = band
+    span = (n_hi - n_lo) * length  # may be inf for an absurd band
+    # edges, integrals, amplitudes and centres: 4 float64 arrays of M entries
+    check_memory(32.0 * span, f"the {span:.3g} harmonics of a {length:g} m road segment",
+                 "use shorter segments or a narrower band")  # fmt: skip
+    # The tiny relative shave stops float noise (e.g. 282.00000000000006) adding a bin.
+    m = max(1, math.ceil(span * (1.0 - 1e-12)))
+    return m, (n_hi - n_lo) / m
 
 
 def _eq3_direct(
@@ -188,14 +197,15 @@ def _synthesise_segment(
     eq. (3) rather than finite differences.
     """
     n_lo, n_hi = band
-    centres, amps, dn = harmonic_amplitudes(gd_n0, length, band, w)
-    m = centres.size
-    phases = rng.uniform(0.0, 2.0 * np.pi, m)
+    m, dn = _bins(length, band)
     period = 1.0 / dn
     dx_max = 1.0 / (_NODES_PER_WAVELENGTH * n_hi)
     n_fft = scipy.fft.next_fast_len(max(math.ceil(period / dx_max), m))
     # two complex spectra, their FFT output and three node rows: ~80 bytes per grid point
+    # (checked before the harmonics are computed: nothing big is allocated first)
     check_memory(80.0 * n_fft, f"synthesising a {length:g} m road segment", "use shorter segments")
+    centres, amps, dn = harmonic_amplitudes(gd_n0, length, band, w)
+    phases = rng.uniform(0.0, 2.0 * np.pi, m)
     h = period / n_fft
 
     coeffs = np.zeros((2, n_fft), dtype=np.complex128)

@@ -28,7 +28,7 @@ from scipy.interpolate import CubicSpline
 from ..params import DT_RANGE, SPEED_RANGE
 from ..util.numba_cache import cached_njit
 from ..util.validate import positive, real
-from .csv import HEIGHT_RANGE, MIN_SPACING, read_profile, write_profile
+from .csv import HEIGHT_RANGE, LENGTH_RANGE, MIN_SPACING, read_profile, write_profile
 from .iso8608 import (
     DEFAULT_BAND,
     ISO8608_LIMITS,
@@ -285,13 +285,14 @@ class Road:
         """
         v = real("speed", speed, SPEED_RANGE)
         step = real("dt", dt, DT_RANGE)
-        n_steps = math.floor(self.length / v / step + 1e-9) + 1
-        if n_steps > _MAX_SAMPLES:
+        steps = self.length / v / step + 1e-9  # inf for an absurd length: no floor() of it
+        if not steps < _MAX_SAMPLES:  # floor(steps) + 1 > _MAX_SAMPLES
+            need = math.floor(steps) + 1 if math.isfinite(steps) else steps
             raise ValueError(
                 f"sampling {self.length:g} m at speed {v:g} m/s with dt {step:g} s needs "
-                f"{n_steps} steps, more than the limit {_MAX_SAMPLES}; increase dt or speed"
+                f"{need} steps, more than the limit {_MAX_SAMPLES}; increase dt or speed"
             )
-        return n_steps
+        return math.floor(steps) + 1
 
     def sample_table(
         self,
@@ -391,11 +392,14 @@ class Road:
         """Measured road from heights y [m] at distances x [m].
 
         x must be 1-D, finite and strictly increasing (by at least 1 nm), with at least
-        2 points; it is shifted to start at 0. Heights lie in ``road.csv.HEIGHT_RANGE``.
+        2 points, spanning ``road.csv.LENGTH_RANGE``; it is shifted to start at 0. Heights lie in ``road.csv.HEIGHT_RANGE``.
         The curve is scipy's CubicSpline(x, y) (not-a-knot): node slopes come from the
         spline, so the Hermite curve equals that spline.
         """
         xa, ya = _check_profile(x=x, y=y)
+        span = float(xa[-1]) - float(xa[0])  # Python floats: inf, not an overflow warning, for +-1e308
+        if not LENGTH_RANGE.contains(span):
+            raise ValueError(f"x spans {span:g} m: a measured road must be {LENGTH_RANGE.describe()} long")
         xa, _ = _check_profile(x=xa - xa[0], y=ya)  # the shift can merge near-equal points
         lo, hi = HEIGHT_RANGE.low, HEIGHT_RANGE.high
         assert lo is not None and hi is not None
@@ -419,7 +423,11 @@ class Road:
         One header row is allowed (detected as a non-numeric first row); blank lines
         are skipped.  Malformed content raises ValueError naming the line number.
         """
-        return cls.from_samples(*read_profile(path))
+        x, y = read_profile(path)
+        try:
+            return cls.from_samples(x, y)
+        except ValueError as exc:  # a problem of the profile as a whole: name the file
+            raise ValueError(f"{path}: {exc}") from None
 
     def to_csv(self, path: str | os.PathLike[str], n_points: int | None = None) -> None:
         """Write ``distance [m],height [m]`` rows to path, atomically.
@@ -445,14 +453,19 @@ class Road:
 def _check_profile(**arrays: ArrayLike) -> list[NDArray[np.float64]]:
     """Validate equal-length 1-D finite arrays, the first strictly increasing."""
     names = ", ".join(arrays)
-    arrs = [np.asarray(a, dtype=np.float64) for a in arrays.values()]
+    if any(np.iscomplexobj(a) for a in arrays.values()):
+        raise ValueError(f"{names} must be real numbers, got complex values")
+    try:
+        arrs = [np.asarray(a, dtype=np.float64) for a in arrays.values()]
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise ValueError(f"{names} must be arrays of numbers: {exc}") from None
     if any(a.ndim != 1 or a.shape != arrs[0].shape for a in arrs):
         raise ValueError(f"{names} must be 1-D of equal length, got {[a.shape for a in arrs]}")
     if arrs[0].size < 2:
         raise ValueError(f"a road profile needs at least 2 points, got {arrs[0].size}")
     if not all(np.isfinite(a).all() for a in arrs):
         raise ValueError(f"{names} must be finite (no NaN or inf)")
-    bad = np.flatnonzero(np.diff(arrs[0]) <= 0.0)
+    bad = np.flatnonzero(arrs[0][1:] <= arrs[0][:-1])  # not np.diff: it overflows for +-1e308
     if bad.size:
         i, first = int(bad[0]) + 1, next(iter(arrays))
         raise ValueError(f"{first} must be strictly increasing: {first}[{i}] <= {first}[{i - 1}]")

@@ -85,7 +85,10 @@ def real(name: str, value: Any, rng: Range | None = None) -> float:
         what = f"a finite number {rng.describe()}"
     if not is_real(value):
         raise ValueError(f"{name} must be {what}, got {value!r}")
-    v = float(value)
+    try:
+        v = float(value)
+    except OverflowError:  # an int beyond float64, e.g. 10**400
+        v = math.inf
     if not math.isfinite(v) or not rng.contains(v):
         raise ValueError(f"{name} must be {what}, got {value!r}")
     return v
@@ -145,7 +148,7 @@ def as_finite_array(name: str, x: ArrayLike, min_ndim: int = 0) -> NDArray[np.fl
         raise ValueError(f"{name} must be real numbers, got complex values")
     try:
         arr = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise ValueError(f"{name} must be numeric array-like: {exc}") from None
     if arr.ndim < min_ndim:
         raise ValueError(f"{name} must have at least {min_ndim} dimension(s), got shape {arr.shape}")
