@@ -49,8 +49,8 @@ def read_profile(path: str | os.PathLike[str]) -> tuple[list[float], list[float]
                     row = next(reader)
                 except StopIteration:
                     break
-                except UnicodeDecodeError:
-                    state["line"] = reader.line_num + 1
+                except UnicodeDecodeError:  # decoded a chunk ahead of the rows: find the line in the bytes
+                    state["line"] = _first_non_utf8_line(path)
                     raise fail("not UTF-8 text (a road CSV holds 'distance [m],height [m]' rows)") from None
                 except csv.Error as exc:
                     state["line"] = reader.line_num
@@ -98,6 +98,17 @@ def profile_text(x: Iterable[float], y: Iterable[float]) -> str:
 def write_profile(path: str | os.PathLike[str], x: Iterable[float], y: Iterable[float]) -> None:
     """Write :func:`profile_text` to ``path`` atomically."""
     atomic_write_text(path, profile_text(x, y))
+
+
+def _first_non_utf8_line(path: str | os.PathLike[str]) -> int:
+    """Number of the first line of ``path`` that is not UTF-8 (1 if none is found)."""
+    with open(path, "rb") as f:
+        for number, raw in enumerate(f, 1):
+            try:
+                raw.decode("utf-8-sig" if number == 1 else "utf-8")
+            except UnicodeDecodeError:
+                return number
+    return 1
 
 
 def _to_float(cell: str) -> float | None:
