@@ -12,6 +12,16 @@
     default; road synthesis, ~1 ms per road in road.py, then dominates).
     Target ratio >= 0.5.
 
+(c) fresh-road synthesis per road: the batched path the vector env resets with
+    (kernels/roads.py, all roads of a step synthesised together and sampled straight
+    into the lane tables) against the per-road path (Road.iso8608 + sample_table +
+    the copy into a lane), side by side at 1, 16, 64 and 1024 roads; and the single env's
+    reset time. Memory of the per-lane road tables at N envs.
+(d) stable-baselines3 PPO, end-to-end training steps/s on HalfCarRoad-v0 through
+    ``make_vec_env`` (SB3's DummyVecEnv of single envs) and through
+    ``halfcar_env.sb3.make_sb3_vec_env`` (the native vector env), each against
+    CartPole-v1 through ``make_vec_env`` with the same PPO settings (``--sb3``).
+
 Both sides of a ratio run in this process, interleaved round by round (the machine
 may be shared); each figure is the median over rounds. Actions are pre-drawn.
 """
@@ -27,8 +37,11 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.envs.classic_control.cartpole import CartPoleVectorEnv
 
-import halfcar_env  # noqa: F401  (registers HalfCarRoad-v0)
+import halfcar_env as hc
+from halfcar_env.envs.config import EnvConfig
 from halfcar_env.envs.vector import HalfCarRoadVectorEnv
+from halfcar_env.kernels.layout import LANES
+from halfcar_env.kernels.roads import sample_iso_roads
 
 
 def run_single(env: gym.Env, actions: np.ndarray) -> tuple[float, int]:
@@ -64,6 +77,66 @@ def run_vector(env: gym.vector.VectorEnv, actions: np.ndarray, n_steps: int) -> 
     return n * n_steps / total, (n * clean_steps / clean if clean_steps else float("nan"))
 
 
+def synthesis(rounds: int) -> None:
+    """(c): microseconds per fresh road, batched vs per road, at several batch sizes."""
+    cfg = EnvConfig()
+    wb = cfg.params.wheelbase
+    n = cfg.road_samples()
+    print("(c) fresh roads (paper road, 12 296 samples), microseconds per road (median of rounds)")
+    for m in (1, 16, 64, 1024):
+        own = np.zeros((-(-m // LANES), n, 4, LANES), dtype=np.float32)
+        seeds = list(range(m))
+
+        def batched() -> float:
+            t = time.perf_counter()
+            sample_iso_roads(seeds, cfg.road_classes, cfg.segment_length, cfg.speed, cfg.dt, wb, own, np.arange(m))
+            return (time.perf_counter() - t) / m * 1e6
+
+        def per_road() -> float:
+            t = time.perf_counter()
+            for i in seeds[: min(m, 64)]:
+                table = hc.Road.iso8608(cfg.road_classes, cfg.segment_length, seed=i).sample_table(
+                    cfg.speed, cfg.dt, wb, dtype=np.float32)
+                own[i // LANES, :n, :, i % LANES] = table
+            return (time.perf_counter() - t) / min(m, 64) * 1e6
+
+        batched()
+        res = interleave(rounds, {"batched": batched, "per_road": per_road})
+        print(f"    {m:5d} roads: batched {res['batched']:7.0f} us, per road {res['per_road']:7.0f} us, "
+              f"speed-up {res['per_road'] / res['batched']:.2f}x")
+    print(f"    road tables: {n * 4 * 4 / 1e3:.0f} kB per env, {1024 * n * 16 / 1e6:.0f} MB at 1024 envs (float32)")
+
+
+def sb3(timesteps: int, rounds: int) -> None:
+    """(d): PPO training steps/s, HalfCarRoad-v0 vs CartPole-v1, same PPO settings."""
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from halfcar_env.sb3 import make_sb3_vec_env
+
+    torch.set_num_threads(1)
+    kw = {"n_steps": 256, "batch_size": 256, "n_epochs": 4, "device": "cpu", "seed": 0, "verbose": 0}
+
+    def run(make: Callable[[], object]) -> Callable[[], float]:
+        def go() -> float:
+            model = PPO("MlpPolicy", make(), **kw)
+            t = time.perf_counter()
+            model.learn(timesteps)
+            return timesteps / (time.perf_counter() - t)
+        return go
+
+    res = interleave(rounds, {
+        "cartpole": run(lambda: make_vec_env("CartPole-v1", n_envs=8, seed=0)),
+        "halfcar_dummy": run(lambda: make_vec_env("HalfCarRoad-v0", n_envs=8, seed=0)),
+        "halfcar_native": run(lambda: make_sb3_vec_env(8)),
+    })  # fmt: skip
+    print(f"(d) SB3 PPO, 8 envs, n_steps 256, {timesteps} steps (median of {rounds} rounds), training steps/s")
+    print(f"    CartPole-v1 (make_vec_env)                 {res['cartpole']:10,.0f}")
+    print(f"    HalfCarRoad-v0 (make_vec_env)              {res['halfcar_dummy']:10,.0f}   ratio {res['halfcar_dummy'] / res['cartpole']:.2f}")
+    print(f"    HalfCarRoad-v0 (make_sb3_vec_env, native)  {res['halfcar_native']:10,.0f}   ratio {res['halfcar_native'] / res['cartpole']:.2f}")
+
+
 def interleave(rounds: int, fns: dict[str, Callable[[], float]]) -> dict[str, float]:
     samples: dict[str, list[float]] = {k: [] for k in fns}
     for _ in range(rounds):
@@ -76,21 +149,26 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--num-envs", type=int, default=1024)
+    ap.add_argument("--sb3", action="store_true", help="also (d): SB3 PPO end-to-end (needs the rl extra)")
+    ap.add_argument("--sb3-steps", type=int, default=20_000)
     args = ap.parse_args()
     rng = np.random.default_rng(0)
 
     # ---- (a) single env
     hc_env = gym.make("HalfCarRoad-v0")
+    hc_env.reset(seed=0)
+    resets = []
+    for _ in range(30):
+        t = time.perf_counter()
+        hc_env.reset()
+        resets.append(time.perf_counter() - t)
     pend = gym.make("Pendulum-v1")
     n_single = 3 * 1229  # three HalfCarRoad episodes, 18 Pendulum episodes
     a_hc = rng.uniform(-1, 1, (n_single, 2)).astype(np.float32)
     a_pd = rng.uniform(-2, 2, (n_single, 1)).astype(np.float32)
     run_single(hc_env, a_hc[:2000])  # compile / warm up
     run_single(pend, a_pd[:2000])
-    t = time.perf_counter()
-    for _ in range(20):
-        hc_env.reset()
-    reset_ms = (time.perf_counter() - t) / 20 * 1e3
+    reset_ms = statistics.median(resets) * 1e3
     res = interleave(args.rounds, {
         "halfcar": lambda: run_single(hc_env, a_hc)[0],
         "pendulum": lambda: run_single(pend, a_pd)[0],
@@ -127,10 +205,13 @@ def main() -> None:
     print(f"    HalfCarRoad, fixed road, whole episodes            {med['fixed']:14,.0f}   ratio {med['fixed'] / cp:.2f}")
     print(f"    HalfCarRoad, fresh roads, steps without a reset    {med['fresh_clean']:14,.0f}   ratio {med['fresh_clean'] / cp:.2f}")
     print(f"    HalfCarRoad, fresh roads, whole episodes           {med['fresh']:14,.0f}   ratio {med['fresh'] / cp:.2f}"
-          "   (road synthesis ~1 ms per sub-env and episode)")
+          "   (batched road synthesis per sub-env and episode dominates)")
     ser, par = (1e6 * c for c in fixed._batch._cost)
     print(f"    kernel wall time per step: serial {ser:.0f} us, parallel {par:.0f} us (medians of recent calls; "
           f"the cheaper runs)")
+    synthesis(args.rounds)
+    if args.sb3:
+        sb3(args.sb3_steps, max(1, args.rounds // 2))
 
 
 if __name__ == "__main__":

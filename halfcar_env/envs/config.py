@@ -356,21 +356,12 @@ def draw_road(cfg: EnvConfig, rng: np.random.Generator, opts: Mapping[str, Any],
               cache: dict[Any, Road]) -> tuple[Road, int | None]:  # fmt: skip
     """The road of a new episode and its seed (None for a given Road).
 
-    options['road'] > options['seed'] > a seed drawn from ``rng`` (vary_road) >
-    cfg.road_seed (a fixed road, synthesised once and kept in ``cache``). Exactly one
-    integer is drawn from ``rng`` per varied road, so N single envs seeded s + i and
-    a vector env seeded s draw the same roads.
+    ``options['road']``, else ``Road.iso8608`` of :func:`episode_road` (a fixed road
+    is synthesised once and kept in ``cache``).
     """
     if "road" in opts:
         return opts["road"], None
-    classes = opts.get("road_classes", cfg.road_classes)
-    seg = opts.get("segment_length", cfg.segment_length)
-    if "seed" in opts and opts["seed"] is not None:
-        road_seed = opts["seed"]
-    elif cfg.vary_road:
-        road_seed = draw_road_seed(rng)
-    else:
-        road_seed = cfg.road_seed
+    classes, seg, road_seed = episode_road(cfg, rng, opts)
     key = (classes, seg, road_seed)
     road = cache.get(key)
     if road is None:
@@ -381,15 +372,37 @@ def draw_road(cfg: EnvConfig, rng: np.random.Generator, opts: Mapping[str, Any],
     return road, road_seed
 
 
+def episode_road(cfg: EnvConfig, rng: np.random.Generator, opts: Mapping[str, Any]
+                 ) -> tuple[str, float | tuple[float, ...], int]:  # fmt: skip
+    """(classes, segment lengths, seed) of a new episode's ISO road (no ``options['road']``).
+
+    options['seed'] > a seed drawn from ``rng`` (vary_road) > cfg.road_seed. Exactly one
+    integer is drawn from ``rng`` per varied road, so N single envs seeded s + i and a
+    vector env seeded s draw the same roads.
+    """
+    classes = opts.get("road_classes", cfg.road_classes)
+    seg = opts.get("segment_length", cfg.segment_length)
+    if "seed" in opts and opts["seed"] is not None:
+        road_seed = opts["seed"]
+    elif cfg.vary_road:
+        road_seed = draw_road_seed(rng)
+    else:
+        assert cfg.road_seed is not None
+        road_seed = cfg.road_seed
+    return classes, seg, int(road_seed)
+
+
 def draw_road_seed(rng: np.random.Generator) -> int:
     """The road seed of a varied episode: one integer from the env's generator."""
     return int(rng.integers(0, MAX_SEED))
 
 
-def episode_speed_check(cfg: EnvConfig, road: Road, speed: float, checked: set[tuple[Any, float]]) -> None:
-    """The time-step check for a road and speed not seen before (``checked`` remembers)."""
-    key = (getattr(road, "band", None), speed)
+def episode_speed_check(cfg: EnvConfig, band: tuple[float, float] | None, speed: float,
+                        checked: set[tuple[Any, float]]) -> None:  # fmt: skip
+    """The time-step check for a road band (None: measured) and speed not seen before
+    (``checked`` remembers)."""
+    key = (band, speed)
     if key not in checked:
-        check_time_step(np.array(cfg.passive_design)[None], road.band, speed, cfg.dt, cfg.params)
+        check_time_step(np.array(cfg.passive_design)[None], band, speed, cfg.dt, cfg.params)
         checked.add(key)
 

@@ -21,7 +21,15 @@ from ..kernels.backend import equilibrium
 from ..params import DEFAULT_DESIGN, design_from_unit
 from ..road import DEFAULT_BAND, Road
 from ..simulate import evaluate_designs
-from .config import EnvConfig, arguments_table, draw_road, env_options, episode_speed_check, parse_reset_options
+from .config import (
+    EnvConfig,
+    arguments_table,
+    draw_road,
+    env_options,
+    episode_road,
+    episode_speed_check,
+    parse_reset_options,
+)
 from .observations import OBS_BOUND, observation_layout, sensor_table
 from .rewards import design_reward
 
@@ -164,7 +172,8 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
         self._road_cache: dict[Any, Road] = {}
         self._ref_objectives: tuple[Road, float, NDArray[np.float64]] | None = None
         self._checked: set[tuple[Any, float]] = {(DEFAULT_BAND, cfg.speed)}
-        self.road: Road | None = None
+        self._road: Road | None = None  # the episode's Road, built on first use for ISO roads
+        self._road_spec: tuple[str, Any, int] | None = None  # (classes, segment lengths, seed)
         self.road_seed: int | None = None
         self.speed: float = cfg.speed
         self._act_shape = self.action_space.shape
@@ -220,18 +229,24 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
         super().reset(seed=seed)
         cfg = self.config
         opts = parse_reset_options(options, cfg)
-        road, road_seed = draw_road(cfg, self.np_random, opts, self._road_cache)
         speed = opts.get("speed", cfg.speed)
-        episode_speed_check(cfg, road, speed, self._checked)
-        self.road, self.road_seed, self.speed = road, road_seed, speed
+        batch = self._batch
+        if batch is None or "road" in opts:  # design mode, or a Road given in the options
+            road, road_seed = draw_road(cfg, self.np_random, opts, self._road_cache)
+            episode_speed_check(cfg, road.band, speed, self._checked)
+            self._road, self._road_spec = road, None
+            if batch is not None:  # resampled only when the road or the speed changed (LaneBatch checks)
+                batch.load_road([0], road, speed, cfg.dt, cfg.params.wheelbase, shared=True)
+        else:  # an ISO road by its seed: synthesised straight into the table, no Road object
+            classes, seg, road_seed = episode_road(cfg, self.np_random, opts)
+            episode_speed_check(cfg, DEFAULT_BAND, speed, self._checked)
+            batch.load_iso_roads([0], [road_seed], classes, seg, speed, cfg.dt, cfg.params.wheelbase, shared=True)
+            self._road, self._road_spec = None, (classes, seg, road_seed)
+        self.road_seed, self.speed = road_seed, speed
         info: dict[str, Any] = {"road_seed": self._road_seed_info, "t": 0.0}
-        if self._design_mode:
+        if batch is None:
             obs = np.zeros(3, dtype=np.float32)
         else:
-            batch = self._batch
-            assert batch is not None
-            # resampled only when the road or the speed changed (LaneBatch checks)
-            batch.load_road([0], road, speed, cfg.dt, cfg.params.wheelbase, shared=True)
             S0 = equilibrium(np.array(cfg.passive_design), cfg.params, batch.road_start([0]))
             obs = batch.reset([0], S0)[0]
             info["state"] = S0[:10, 0].copy()
@@ -270,11 +285,26 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
                 "road_seed": self._road_seed_info}  # fmt: skip
         return obs, reward, True, False, info
 
+    @property
+    def road(self) -> Road | None:
+        """The episode's road (None before the first reset); an ISO road is synthesised on
+        first access (the kernel's tables are sampled without it)."""
+        if self._road is None and self._road_spec is not None:
+            classes, seg, seed = self._road_spec
+            key = (classes, seg, seed)
+            self._road = self._road_cache.get(key) or Road.iso8608(classes, seg, seed=seed)
+            if not self.config.vary_road:  # the fixed road: keep it
+                self._road_cache.clear()
+                self._road_cache[key] = self._road
+        return self._road
+
     # -- design mode helpers -------------------------------------------------------------
     def _ensure_road(self) -> Road:
-        if self.road is None:
-            self.road, self.road_seed = draw_road(self.config, self.np_random, {}, self._road_cache)
-        return self.road
+        road = self.road
+        if road is None:
+            road, self.road_seed = draw_road(self.config, self.np_random, {}, self._road_cache)
+            self._road = road
+        return road
 
     def evaluate(self, designs: ArrayLike) -> NDArray[np.float64]:
         """Objectives [f1, f2, f3] of designs (n, 6) [physical units] on this env's road.
@@ -301,8 +331,9 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
             return None
         from .render import render_frame
 
+        started = self._road is not None or self._road_spec is not None
         road = self._ensure_road()
-        if self._batch is not None and self.road is not None:
+        if self._batch is not None and started:
             state = self._batch.states()[0]
             t = float(self._batch.sample_index()[0]) * self.config.dt
         else:

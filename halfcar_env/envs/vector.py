@@ -41,7 +41,7 @@ from ..params import DEFAULT_DESIGN, design_from_unit
 from ..road import DEFAULT_BAND, Road
 from ..simulate import evaluate_designs
 from ..util.memory import check_memory
-from .config import EnvConfig, draw_road, episode_speed_check, parse_reset_options
+from .config import EnvConfig, draw_road, episode_road, episode_speed_check, parse_reset_options
 from .observations import OBS_BOUND
 from .rewards import REWARD_INFO_KEYS, design_reward
 from .single import as_action
@@ -119,8 +119,10 @@ class HalfCarRoadVectorEnv(VectorEnv):
             raise ValueError(f"num_envs must be an int >= 1, got {num_envs!r}")
         self.config = cfg = EnvConfig.from_kwargs(**kwargs)
         self.num_envs = n = int(num_envs)
-        if cfg.vary_road and cfg.mode == "control":  # every sub-env keeps its own float32 road table
-            check_memory(n * 16.0 * cfg.road_samples(), f"the roads of {n} envs", "use fewer envs or a fixed road_seed")
+        # before anything is allocated: spaces, lanes and per-step arrays (~2 kB per env), and
+        # in control mode with varied roads every sub-env's own float32 road table
+        roads = 16.0 * cfg.road_samples() if cfg.vary_road and cfg.mode == "control" else 0.0
+        check_memory(n * (2048.0 + 16.0 * cfg.obs_dim + roads), f"{n} envs", "use fewer envs")
         self.autoreset_mode = _autoreset_mode(autoreset_mode)
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode,
                          "render_fps": int(round(1.0 / cfg.control_dt))}  # fmt: skip
@@ -134,6 +136,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
         self._rngs: list[np.random.Generator | None] = [None] * n
         self._road_cache: dict[Any, Road] = {}
         self._roads: list[Road | None] = [None] * n  # kept for rendering / design mode
+        self._road_specs: list[tuple[str, Any, int] | None] = [None] * n  # (classes, lengths, seed)
         self.road_seeds = np.full(n, -1, dtype=np.int64)  # -1: a Road given in options
         self.speeds = np.full(n, cfg.speed)
         self._checked: set[tuple[Any, float]] = {(DEFAULT_BAND, cfg.speed)}
@@ -176,40 +179,70 @@ class HalfCarRoadVectorEnv(VectorEnv):
         reset infos (a row per lane, the single env's reset info keys)."""
         cfg = self.config
         speed = opts.get("speed", cfg.speed)
-        keep = self._design_mode or self.render_mode is not None
-        # The shared table only ever holds the fixed road at the default speed, so
-        # lanes still driving it are never overwritten; any reset option gives the
-        # lanes their own copies.
+        # The shared table only ever holds the fixed road at the default speed, so lanes
+        # still driving it are never overwritten; any reset option gives the lanes their
+        # own copies.
         shared = not cfg.vary_road and not opts
-        if shared:
-            # no draw from the generators (as in a single env with a fixed road), one
-            # sampled copy, bookkeeping vectorised
-            road, seed = draw_road(cfg, self._rngs[int(ids[0])] or np.random.default_rng(0), opts, self._road_cache)
-            episode_speed_check(cfg, road, speed, self._checked)
-            self.road_seeds[ids] = -1 if seed is None else seed
-            self.speeds[ids] = speed
-            for i in ids:
-                self._roads[i] = road
-            if self._batch is not None:  # sampled once, then only pointed at
-                self._batch.load_road(ids, road, speed, cfg.dt, cfg.params.wheelbase, shared=True)
+        if self._batch is None or "road" in opts:
+            self._load_roads(ids, opts, speed, shared)
         else:
-            for i in ids:
-                rng = self._rngs[i]
-                if rng is None:
-                    rng = self._rngs[i] = seeding.np_random(None)[0]
-                road, seed = draw_road(cfg, rng, opts, self._road_cache)
-                episode_speed_check(cfg, road, speed, self._checked)
-                self.road_seeds[i] = -1 if seed is None else seed
-                self.speeds[i] = speed
-                self._roads[i] = road if keep else None
-                if self._batch is not None:
-                    self._batch.load_road([i], road, speed, cfg.dt, cfg.params.wheelbase)
+            self._load_iso_roads(ids, opts, speed, shared)
+        self.speeds[ids] = speed
         info = {"road_seed": self.road_seeds[ids], "t": np.zeros(ids.size)}
         if self._batch is None:
             return np.zeros((ids.size, 3), dtype=np.float32), info
         S0 = equilibrium(np.array(cfg.passive_design), cfg.params, self._batch.road_start(ids))
         info["state"] = np.ascontiguousarray(S0[:10].T)
         return self._batch.reset(ids, S0), info
+
+    def _load_iso_roads(self, ids: NDArray[np.int64], opts: dict[str, Any], speed: float, shared: bool) -> None:
+        """ISO roads by their seeds (drawn as a single env draws them), synthesised together
+        straight into the lane tables; a Road object only where rendering needs one."""
+        cfg = self.config
+        episode_speed_check(cfg, DEFAULT_BAND, speed, self._checked)
+        specs = [episode_road(cfg, self._rng(int(i)), opts) for i in (ids[:1] if shared else ids)]
+        classes, seg, _ = specs[0]
+        seeds = [s for _, _, s in specs]
+        assert self._batch is not None
+        self._batch.load_iso_roads(ids, seeds, classes, seg, speed, cfg.dt, cfg.params.wheelbase, shared=shared)
+        self.road_seeds[ids] = seeds[0] if shared else seeds
+        for i, spec in zip(ids, specs * len(ids) if shared else specs):
+            self._road_specs[i] = spec
+            self._roads[i] = None
+
+    def _load_roads(self, ids: NDArray[np.int64], opts: dict[str, Any], speed: float, shared: bool) -> None:
+        """Road objects: design mode (evaluate_designs needs them) or a Road in the options."""
+        cfg = self.config
+        keep = self._design_mode or self.render_mode is not None
+        for k, i in enumerate(ids):
+            if shared and k > 0:  # the fixed road: no draw, one sampled copy
+                road, seed = self._roads[ids[0]], self.road_seeds[ids[0]]
+            else:
+                road, seed = draw_road(cfg, self._rng(int(i)), opts, self._road_cache)
+                assert road is not None
+                episode_speed_check(cfg, road.band, speed, self._checked)
+                if self._batch is not None:
+                    self._batch.load_road(ids if shared else [i], road, speed, cfg.dt, cfg.params.wheelbase,
+                                          shared=shared)  # fmt: skip
+            self.road_seeds[i] = -1 if seed is None else seed
+            self._roads[i] = road if keep or shared else None
+            self._road_specs[i] = None
+
+    def _rng(self, i: int) -> np.random.Generator:
+        rng = self._rngs[i]
+        if rng is None:
+            rng = self._rngs[i] = seeding.np_random(None)[0]
+        return rng
+
+    def _road(self, i: int) -> Road:
+        """Sub-env i's road (built from its seed on first use)."""
+        road = self._roads[i]
+        if road is None:
+            spec = self._road_specs[i]
+            if spec is None:
+                raise RuntimeError("call reset() before step()")
+            road = self._roads[i] = Road.iso8608(spec[0], spec[1], seed=spec[2])
+        return road
 
     # -- step ------------------------------------------------------------------------------
     def step(self, actions: ArrayLike) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_],
@@ -315,10 +348,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
     # -- misc ---------------------------------------------------------------------------------
     def evaluate(self, designs: ArrayLike) -> NDArray[np.float64]:
         """[f1, f2, f3] of designs (n, 6) [physical] on sub-env 0's road (one kernel call)."""
-        road = self._roads[0]
-        if road is None:
-            raise RuntimeError("call reset() before evaluate() (design mode keeps the road)")
-        return evaluate_designs(designs, road, float(self.speeds[0]), self.config.dt, self.config.params)
+        return evaluate_designs(designs, self._road(0), float(self.speeds[0]), self.config.dt, self.config.params)
 
     def render(self) -> tuple[NDArray[np.uint8], ...] | None:
         if self.render_mode is None:
@@ -331,10 +361,10 @@ class HalfCarRoadVectorEnv(VectorEnv):
         k = self._batch.sample_index()
         frames = []
         for i in range(self.num_envs):
-            road = self._roads[i]
-            assert road is not None
-            frames.append(render_frame(states[i], road, float(self.speeds[i] * k[i] * self.config.dt), self.config.params))
+            frames.append(render_frame(states[i], self._road(i), float(self.speeds[i] * k[i] * self.config.dt),
+                                       self.config.params))  # fmt: skip
         return tuple(frames)
 
     def close_extras(self, **kwargs: Any) -> None:
         self._roads = [None] * self.num_envs
+        self._road_specs = [None] * self.num_envs

@@ -19,7 +19,8 @@ digits: the height error is < 1e-9 m, far below the mm-scale responses.
 from __future__ import annotations
 
 import time
-from typing import Final, Protocol
+from collections.abc import Sequence
+from typing import Any, Final, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -39,6 +40,7 @@ from .interval import (
 )
 from .layout import CONTROL_ROWS, LANE_K, LANE_NLEN, LANE_ROAD, LANES, N_LANE_INTS, N_OUT, N_STATE, N_VEC
 from .newmark import lane_coefficients, newmark_constants
+from .roads import road_layout, sample_iso_roads, sampling_plan
 
 __all__ = ["LaneBatch", "StepResult", "equilibrium", "passive_coefficients"]
 
@@ -132,25 +134,57 @@ class LaneBatch:
             src = (road, float(speed), float(dt), float(wheelbase))
             cur = self._shared_src
             if cur is None or cur[0] is not road or cur[1:] != src[1:]:
-                if self.shared.shape[0] < n:
-                    self.shared = np.zeros((n, 4), dtype=np.float32)
-                road.sample_table(speed, dt, wheelbase, out=self.shared, dtype=np.float32)
+                road.sample_table(speed, dt, wheelbase, out=self._shared_capacity(n), dtype=np.float32)
                 self._shared_src = src
-            self.lanes[ids, LANE_ROAD] = 0
         else:
-            blocks, cap = self.own.shape[0], self.own.shape[1]
-            if blocks < self._n_blocks or cap < n:
-                check_memory(self._n_blocks * max(cap, n) * 4 * LANES * 4.0, f"road tables of {self.n_lanes} lanes")
-                new = np.zeros((self._n_blocks, max(cap, n), 4, LANES), dtype=np.float32)
-                new[:blocks, :cap] = self.own
-                self.own = new
+            self._own_capacity(n)
             samples = road.sample_table(speed, dt, wheelbase, dtype=np.float32)
             for i in ids:
                 blk, d = divmod(int(i), LANES)
                 self.own[blk, :n, :, d] = samples
-            self.lanes[ids, LANE_ROAD] = 1
+        self._mark(ids, n, speed * dt, shared)
+
+    def load_iso_roads(self, lane_ids: ArrayLike, seeds: Sequence[int], classes: str, segment_length: Any,
+                       speed: float, dt: float, wheelbase: float, shared: bool = False) -> None:  # fmt: skip
+        """Lanes ``lane_ids`` drive ``Road.iso8608(classes, segment_length, seed)``, one seed each.
+
+        The roads are synthesised together and sampled straight into the tables
+        (kernels/roads.py: the same values as ``Road.sample_table``, no Road objects).
+        ``shared=True`` (one seed): the shared table, resampled only if the road or the
+        run changed.
+        """
+        ids = np.atleast_1d(np.asarray(lane_ids, dtype=np.int64))
+        n = sampling_plan(road_layout(classes, segment_length), speed, dt, wheelbase).n
+        if shared:
+            src = ("iso", classes, repr(segment_length), int(seeds[0]), float(speed), float(dt), float(wheelbase))
+            if self._shared_src != src:
+                sample_iso_roads([seeds[0]], classes, segment_length, speed, dt, wheelbase,
+                                 self._shared_capacity(n)[None])  # fmt: skip
+                self._shared_src = src
+        else:
+            self._own_capacity(n)
+            sample_iso_roads(list(seeds), classes, segment_length, speed, dt, wheelbase, self.own, ids)
+        self._mark(ids, n, speed * dt, shared)
+
+    def _shared_capacity(self, n: int) -> NDArray[np.float32]:
+        """The shared table, grown to >= n samples."""
+        if self.shared.shape[0] < n:
+            self.shared = np.zeros((n, 4), dtype=np.float32)
+        return self.shared
+
+    def _own_capacity(self, n: int) -> None:
+        """The lane-interleaved table, allocated for every block and grown to >= n samples."""
+        blocks, cap = self.own.shape[0], self.own.shape[1]
+        if blocks < self._n_blocks or cap < n:
+            check_memory(self._n_blocks * max(cap, n) * 4 * LANES * 4.0, f"road tables of {self.n_lanes} lanes")
+            new = np.zeros((self._n_blocks, max(cap, n), 4, LANES), dtype=np.float32)
+            new[:blocks, :cap] = self.own
+            self.own = new
+
+    def _mark(self, ids: NDArray[np.int64], n: int, vdt: float, shared: bool) -> None:
+        self.lanes[ids, LANE_ROAD] = 0 if shared else 1
         self.lanes[ids, LANE_NLEN] = n
-        self.vdt[ids] = speed * dt
+        self.vdt[ids] = vdt
 
     def road_inputs(self, lane: int) -> NDArray[np.float32]:
         """A copy of lane's road inputs [z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt], (n, 4) float32."""

@@ -41,10 +41,10 @@ from .iso8608 import (
 
 __all__ = ["Road", "RoadInputs"]
 
-_LEVELS = {"lower": 0, "mean": 1, "upper": 2}
+LEVELS = {"lower": 0, "mean": 1, "upper": 2}
 _CACHE_SIZE = 8
 # Guard against a typo in dt/speed allocating gigabytes.
-_MAX_SAMPLES = 20_000_000
+MAX_SAMPLES = 20_000_000
 
 
 # ---------------------------------------------------------------------- data types
@@ -286,11 +286,11 @@ class Road:
         v = real("speed", speed, SPEED_RANGE)
         step = real("dt", dt, DT_RANGE)
         steps = self.length / v / step + 1e-9  # inf for an absurd length: no floor() of it
-        if not steps < _MAX_SAMPLES:  # floor(steps) + 1 > _MAX_SAMPLES
+        if not steps < MAX_SAMPLES:  # floor(steps) + 1 > MAX_SAMPLES
             need = math.floor(steps) + 1 if math.isfinite(steps) else steps
             raise ValueError(
                 f"sampling {self.length:g} m at speed {v:g} m/s with dt {step:g} s needs "
-                f"{need} steps, more than the limit {_MAX_SAMPLES}; increase dt or speed"
+                f"{need} steps, more than the limit {MAX_SAMPLES}; increase dt or speed"
             )
         return math.floor(steps) + 1
 
@@ -350,13 +350,13 @@ class Road:
         letters = check_classes(classes, "classes")
         lengths = list(check_segment_lengths(segment_length, len(letters)))
         band = check_band(band)
-        _check_min_length(lengths, band)
+        check_min_length(lengths, band)
         w = positive("w (waviness)", w)
-        if level not in _LEVELS:
-            raise ValueError(f"level must be one of {', '.join(map(repr, _LEVELS))}, got {level!r}")
+        if level not in LEVELS:
+            raise ValueError(f"level must be one of {', '.join(map(repr, LEVELS))}, got {level!r}")
         g0s: list[float] = []
         for c in letters:
-            g0 = ISO8608_LIMITS[c][_LEVELS[level]]
+            g0 = ISO8608_LIMITS[c][LEVELS[level]]
             if g0 is None:
                 raise ValueError(f"ISO 8608 class {c} has no {level} limit; choose another level")
             g0s.append(g0)
@@ -477,7 +477,7 @@ def _check_run(speed: Any, dt: Any, wheelbase: Any) -> tuple[float, float, float
     return real("speed", speed, SPEED_RANGE), real("dt", dt, DT_RANGE), positive("wheelbase", wheelbase, "m", allow_zero=True)
 
 
-def _check_min_length(lengths: list[float], band: tuple[float, float]) -> None:
+def check_min_length(lengths: list[float], band: tuple[float, float]) -> None:
     """A segment must hold at least one shortest wavelength of the band, 1 / n_hi."""
     shortest = 1.0 / band[1]
     for i, length in enumerate(lengths):
