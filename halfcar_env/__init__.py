@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from . import metrics
 from .envs.registration import ENV_ID
-from .metrics import EpisodeMetrics
+from .metrics import EpisodeMetrics, mtvv, vdv
 from .model import (
     actuator_matrix,
     damping_matrix,
@@ -63,6 +63,8 @@ __all__ = [
     "frequency_response",
     "mass_matrix",
     "metrics",
+    "mtvv",
+    "vdv",
     "natural_frequencies",
     "road_forcing",
     "simulate",

@@ -46,6 +46,8 @@ __all__ = [
     "wk_sos",
     "wk_weighted_rms",
     "working_space",
+    "mtvv",
+    "vdv",
 ]
 
 #: ISO 2631-1:1997 Annex A, Table A.2, row Wk (frequencies in Hz). Q1 = Q2 =
@@ -277,6 +279,46 @@ def wk_weighted_rms(acc: ArrayLike, fs: float, *, skip: float = 0.0) -> NDArray[
     # cached array is cheap and keeps the cache itself immutable.
     y = scipy.signal.sosfilt(wk_sos(fs_).copy(), x, axis=-1)
     return rms(y[..., n_skip:])
+
+
+# --------------------------------------------------------------------------
+# vibration dose value and MTVV (ISO 2631-1:1997, 6.3)
+# --------------------------------------------------------------------------
+def _weighted(signal: ArrayLike, dt: float, weighting: str | None) -> tuple[NDArray[np.float64], float]:
+    x = as_finite_array("signal", signal, min_ndim=1)
+    dt_ = positive("dt", dt, "s")
+    if weighting not in ("wk", None):
+        raise ValueError(f"weighting must be 'wk' or None, got {weighting!r}")
+    if weighting == "wk":
+        x = scipy.signal.sosfilt(wk_sos(1.0 / dt_).copy(), x, axis=-1)
+    return x, dt_
+
+
+def vdv(signal: ArrayLike, dt: float, weighting: str | None = "wk") -> NDArray[np.float64]:
+    """Vibration dose value [m/s^1.75] of an acceleration signal (time on the last axis).
+
+    ``VDV = (integral a_w(t)^4 dt)^(1/4)`` (ISO 2631-1, eq. 8), ``a_w`` the Wk-weighted
+    acceleration (``weighting="wk"``) or the signal itself (None); the integral is the
+    rectangle sum over the samples. For a sine of amplitude A over T (whole periods)
+    it is ``(3 T / 8)^(1/4) A``.
+    """
+    x, dt_ = _weighted(signal, dt, weighting)
+    return np.asarray((np.sum(x**4, axis=-1) * dt_) ** 0.25)
+
+
+def mtvv(signal: ArrayLike, dt: float, weighting: str | None = "wk", tau: float = 1.0) -> NDArray[np.float64]:
+    """Maximum transient vibration value [m/s^2]: the largest running RMS (ISO 2631-1, eq. 6).
+
+    ``a_w(t0) = (1/tau integral_{t0 - tau}^{t0} a_w^2 dt)^(1/2)`` with the linear
+    integration time ``tau`` (1 s, as the standard recommends); before ``tau`` has
+    elapsed the window holds the samples so far.
+    """
+    x, dt_ = _weighted(signal, dt, weighting)
+    w = max(1, int(round(positive("tau", tau, "s") / dt_)))
+    c = np.cumsum(x * x, axis=-1)
+    run = c.copy()
+    run[..., w:] = c[..., w:] - c[..., :-w]
+    return np.asarray(np.sqrt(run.max(axis=-1) * dt_ / (w * dt_)))
 
 
 # --------------------------------------------------------------------------

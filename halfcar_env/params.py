@@ -8,13 +8,13 @@ like the front wheel at ``z_s - a*theta``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-from typing import Final
+from dataclasses import dataclass, field, fields, replace
+from typing import Any, Final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .util.validate import Range, positive, real
+from .util.validate import Range, flag, positive, real, shown
 
 STANDARD_GRAVITY: Final[float] = 9.80665  # [m/s^2] ISO 80000-3
 
@@ -64,27 +64,60 @@ DEFAULT_DESIGN: Final[NDArray[np.float64]] = 0.5 * (DESIGN_LOWER + DESIGN_UPPER)
 DEFAULT_DESIGN.flags.writeable = False
 
 
+def _param(default: float, rng: Range) -> Any:
+    """A VehicleParams field with its plausible range (checked in ``__post_init__``)."""
+    return field(default=default, metadata={"range": rng})
+
+
+_MASS, _INERTIA = Range(0.0, 1e5, "kg"), Range(0.0, 1e6, "kg m^2")
+_STIFF, _DAMP, _ARM = Range(0.0, 1e9, "N/m"), Range(0.0, 1e7, "N s/m"), Range(0.0, 20.0, "m")
+
+
 @dataclass(frozen=True)
 class VehicleParams:
-    """Fixed parameters of the half-vehicle model (Table 2, SI units)."""
+    """Fixed parameters of the half-vehicle model (Table 2, SI units).
 
-    m_c: float = 132.0  # [kg] seat and driver mass
-    m_s: float = 2040.0  # [kg] sprung mass
-    I_s: float = 4630.0  # [kg m^2] pitch moment of inertia of the sprung mass
-    m_tf: float = 44.0  # [kg] front wheel (unsprung) mass
-    m_tr: float = 44.0  # [kg] rear wheel (unsprung) mass
-    k_tf: float = 262_700.0  # [N/m] front tire stiffness
-    k_tr: float = 262_700.0  # [N/m] rear tire stiffness
-    c_tf: float = 876.0  # [N s/m] front tire damping
-    c_tr: float = 876.0  # [N s/m] rear tire damping
-    a: float = 1.01  # [m] sprung-mass CG to front axle (NOTES item 1)
-    b: float = 2.03  # [m] sprung-mass CG to rear axle
-    r: float = 0.25  # [m] sprung-mass CG to seat, front side
-    g: float = STANDARD_GRAVITY  # [m/s^2] gravity, used only for static loads
+    The nonlinear elements (issue 12) are all off by default, and then the model is
+    exactly the paper's linear one: ``tire_liftoff`` (a tire pushes, never pulls),
+    bump stops (``bump_stop_stiffness`` beyond ``bump_stop_travel`` of suspension
+    travel, in compression and in rebound alike), an asymmetric damper
+    (``damper_rebound_ratio``: rebound / compression damping of the front and rear
+    suspension dampers) and a progressive spring (``spring_progressive``: a cubic term
+    ``k3 delta^3`` on the front and rear suspension springs).
+    """
+
+    m_c: float = _param(132.0, _MASS)  # [kg] seat and driver mass
+    m_s: float = _param(2040.0, _MASS)  # [kg] sprung mass
+    I_s: float = _param(4630.0, _INERTIA)  # [kg m^2] pitch moment of inertia of the sprung mass
+    m_tf: float = _param(44.0, _MASS)  # [kg] front wheel (unsprung) mass
+    m_tr: float = _param(44.0, _MASS)  # [kg] rear wheel (unsprung) mass
+    k_tf: float = _param(262_700.0, _STIFF)  # [N/m] front tire stiffness
+    k_tr: float = _param(262_700.0, _STIFF)  # [N/m] rear tire stiffness
+    c_tf: float = _param(876.0, _DAMP)  # [N s/m] front tire damping
+    c_tr: float = _param(876.0, _DAMP)  # [N s/m] rear tire damping
+    a: float = _param(1.01, _ARM)  # [m] sprung-mass CG to front axle (NOTES item 1)
+    b: float = _param(2.03, _ARM)  # [m] sprung-mass CG to rear axle
+    r: float = _param(0.25, _ARM)  # [m] sprung-mass CG to seat, front side
+    g: float = _param(STANDARD_GRAVITY, Range(0.0, 100.0, "m/s^2"))  # [m/s^2] gravity, for static loads only
+    tire_liftoff: bool = field(default=False, metadata={"range": None})  # a tire leaves the road instead of pulling
+    bump_stop_travel: float = _param(0.0, Range(0.0, 1.0, "m", low_inclusive=True))  # [m] 0: no bump stops
+    bump_stop_stiffness: float = _param(0.0, Range(0.0, 1e9, "N/m", low_inclusive=True))  # [N/m]
+    damper_rebound_ratio: float = _param(1.0, Range(0.05, 20.0))  # [-] 1: a linear damper
+    spring_progressive: float = _param(0.0, Range(0.0, 1e12, "N/m^3", low_inclusive=True))  # [N/m^3] k3
 
     def __post_init__(self) -> None:
-        for name, value in self.__dict__.items():
-            positive(f"VehicleParams.{name}", value)
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.metadata["range"] is None:
+                flag(f"VehicleParams.{f.name}", value)
+            else:
+                real(f"VehicleParams.{f.name}", value, f.metadata["range"])
+
+    @property
+    def nonlinear(self) -> bool:
+        """Whether any nonlinear element is on (else the kernels run the linear model)."""
+        return bool(self.tire_liftoff or (self.bump_stop_travel > 0.0 and self.bump_stop_stiffness > 0.0)
+                    or self.damper_rebound_ratio != 1.0 or self.spring_progressive > 0.0)  # fmt: skip
 
     @property
     def wheelbase(self) -> float:
@@ -101,7 +134,7 @@ class VehicleParams:
         """Static (front, rear) tire loads [N] (:func:`static_wheel_loads`)."""
         return static_wheel_loads(self.m_c, self.m_s, self.m_tf, self.m_tr, self.a, self.b, self.r, self.g)
 
-    def with_changes(self, **changes: float) -> VehicleParams:
+    def with_changes(self, **changes: Any) -> VehicleParams:
         """A copy with some fields replaced (the dataclass is frozen)."""
         return replace(self, **changes)
 
@@ -151,7 +184,7 @@ def as_design_array(designs: ArrayLike, *, check_bounds: bool = True) -> NDArray
     try:
         X = np.asarray(designs, dtype=np.float64)
     except (TypeError, ValueError, OverflowError):  # OverflowError: an int beyond float64
-        raise ValueError(f"designs must be numbers [k_s, c_s, k_f, c_f, k_r, c_r] (eq. 19), got {designs!r}") from None
+        raise ValueError(f"designs must be numbers [k_s, c_s, k_f, c_f, k_r, c_r] (eq. 19), got {shown(designs)}") from None
     if X.ndim == 1:
         X = X[None, :]
     if X.ndim != 2 or X.shape[1] != 6:

@@ -74,6 +74,7 @@ class Prepared:
     nm: NDArray[np.float64]
     force_front: NDArray[np.float64]  # (n_steps,) k_tf z_Rf + c_tf dz_Rf, eq. (13)
     force_rear: NDArray[np.float64]
+    nl: tuple[float, ...]  # newmark.nonlinear_constants (every element off: the linear kernel)
 
 
 def prepare(
@@ -108,6 +109,7 @@ def prepare(
         nm=nm,
         force_front=force_front,
         force_rear=force_rear,
+        nl=newmark.nonlinear_constants(params),
     )
     return X, prep
 
@@ -132,7 +134,7 @@ def evaluate_designs(
     X, prep = prepare(designs, road, speed, dt, params, gamma, beta, check_bounds)
     sums = newmark.population_sums_of_squares(
         prep.S0, prep.coef, prep.veh, prep.nm, prep.force_front, prep.force_rear,
-        prep.inputs.z_front, prep.inputs.z_rear,
+        prep.inputs.z_front, prep.inputs.z_rear, prep.nl,
     )
     F = np.sqrt(sums.T / prep.inputs.t.shape[0])
     if not np.all(np.isfinite(F)):
@@ -154,6 +156,24 @@ class SimulationResult:
     @property
     def t(self) -> NDArray[np.float64]:
         return self.road_inputs.t
+
+    @property
+    def tire_force(self) -> NDArray[np.float64]:
+        """Total tire contact forces [N], (2, n_t): front, rear, static load included.
+
+        ``load + k_t (z_R - z_t) + c_t (dz_R - dz_t)``; with ``params.tire_liftoff``
+        the tire cannot pull, so the force is clipped at 0 while the wheel is airborne
+        (the kernel applies exactly that force).
+        """
+        p, ri = self.params, self.road_inputs
+        loads = p.static_wheel_loads
+        front = loads[0] + p.k_tf * (ri.z_front - self.z[3]) + p.c_tf * (ri.zd_front - self.zd[3])
+        rear = loads[1] + p.k_tr * (ri.z_rear - self.z[4]) + p.c_tr * (ri.zd_rear - self.zd[4])
+        force = np.stack([front, rear])
+        if p.tire_liftoff:
+            np.maximum(force, 0.0, out=force)
+        force.flags.writeable = False
+        return force
 
     @property
     def seat_acceleration(self) -> NDArray[np.float64]:
@@ -197,7 +217,7 @@ def simulate(
     X, prep = prepare(design, road, speed, dt, params, gamma, beta, check_bounds)
     if X.shape[0] != 1:
         raise ValueError(f"simulate takes one design of 6 values; got {X.shape[0]} (use evaluate_designs)")
-    hist = newmark.history(prep.S0, prep.coef, prep.veh, prep.nm, prep.force_front, prep.force_rear)
+    hist = newmark.history(prep.S0, prep.coef, prep.veh, prep.nm, prep.force_front, prep.force_rear, prep.nl)
     states = hist[:, :, 0].T  # (15, n_t)
     if not np.all(np.isfinite(states)):
         raise FloatingPointError("the Newmark integration produced a non-finite response")

@@ -16,6 +16,7 @@ import pytest
 
 import halfcar_env as hc
 from halfcar_env.util.io import read_csv
+from halfcar_env.util.lock import LOCK_NAME
 from nsga2_study.checkpoint import CHECKPOINT_NAME, load_checkpoint, save_checkpoint
 from nsga2_study.figures import FIGURE_NAMES
 from nsga2_study.problem import EnvSettings, HalfCarDesignProblem, StudySettings, design_env
@@ -30,7 +31,9 @@ def _run(*args: str) -> int:
 
 
 def _snapshot(d: Path) -> dict[str, str]:
-    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(d.iterdir()) if p.is_file()}
+    """Digest of every output file (not the run lock, which names the latest holder)."""
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(d.iterdir())
+            if p.is_file() and p.name != LOCK_NAME}
 
 
 def _children(pid: int) -> list[int]:

@@ -53,6 +53,23 @@ ROW_DESIGN: Final[int] = 0  # 6 rows: k_s, c_s, k_f, c_f, k_r, c_r
 ROW_SPECTRAL_SUM: Final[int] = ROW_DESIGN + 6
 SPECTRAL_ROWS: Final[int] = ROW_SPECTRAL_SUM + 3
 
+# ------------------------------------------------------------------ nonlinear elements
+#: The nonlinear elements' constants (a tuple the kernels take; newmark.nonlinear_constants).
+NL_NAMES: Final[tuple[str, ...]] = (
+    "on", "liftoff", "load_front", "load_rear", "k_tf", "k_tr", "bump_travel", "bump_stiffness",
+    "rebound_ratio", "k3",
+)  # fmt: skip
+NL_ON: Final[int] = NL_NAMES.index("on")
+NL_LIFTOFF: Final[int] = NL_NAMES.index("liftoff")
+NL_LOAD_F: Final[int] = NL_NAMES.index("load_front")
+NL_LOAD_R: Final[int] = NL_NAMES.index("load_rear")
+NL_KTF: Final[int] = NL_NAMES.index("k_tf")
+NL_KTR: Final[int] = NL_NAMES.index("k_tr")
+NL_TRAVEL: Final[int] = NL_NAMES.index("bump_travel")
+NL_KBS: Final[int] = NL_NAMES.index("bump_stiffness")
+NL_RATIO: Final[int] = NL_NAMES.index("rebound_ratio")
+NL_K3: Final[int] = NL_NAMES.index("k3")
+
 # ------------------------------------------------------------------ control block rows
 # The control driver's block: the Newmark rows above, then these (kernels/interval.py).
 ROW_CMD: Final[int] = POPULATION_ROWS  # 2: delayed command of this interval ([N] or [N s/m])

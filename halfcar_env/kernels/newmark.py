@@ -44,6 +44,17 @@ from .layout import (
     A_S,
     A_T,
     KINV_PACKING,
+    NL_K3,
+    NL_KBS,
+    NL_KTF,
+    NL_KTR,
+    NL_LIFTOFF,
+    NL_LOAD_F,
+    NL_LOAD_R,
+    NL_NAMES,
+    NL_ON,
+    NL_RATIO,
+    NL_TRAVEL,
     LANES,
     N_COEF,
     N_STATE,
@@ -97,6 +108,17 @@ def vehicle_constants(params: VehicleParams) -> NDArray[np.float64]:
     """The fixed model constants the kernels read, in their order."""
     p = params
     return np.array([p.m_c, p.m_s, p.I_s, p.m_tf, p.m_tr, p.c_tf, p.c_tr, p.a, p.b, p.r])
+
+
+def nonlinear_constants(params: VehicleParams) -> tuple[float, ...]:
+    """The nonlinear elements' constants the kernels read (layout.NL_NAMES order)."""
+    p = params
+    load_f, load_r = p.static_wheel_loads
+    values = {"on": float(p.nonlinear), "liftoff": float(p.tire_liftoff), "load_front": load_f, "load_rear": load_r,
+              "k_tf": p.k_tf, "k_tr": p.k_tr, "bump_travel": p.bump_stop_travel,
+              "bump_stiffness": p.bump_stop_stiffness if p.bump_stop_travel > 0.0 else 0.0,
+              "rebound_ratio": p.damper_rebound_ratio, "k3": p.spring_progressive}  # fmt: skip
+    return tuple(float(values[name]) for name in NL_NAMES)
 
 
 def effective_stiffness_inverse(
@@ -173,6 +195,125 @@ def _lane_step(B, d, veh, nm, F_s, F_th, F_tf, F_tr):  # pragma: no cover - comp
 
 
 @nb.njit(inline="always")
+def _element_force(delta, rate, c, nl):  # pragma: no cover - compiled
+    """Nonlinear part of a suspension element's force along its extension (resisting it).
+
+    Bump stops: ``k_bs (delta - travel)`` beyond ``+travel`` and ``k_bs (delta + travel)``
+    below ``-travel`` (rebound stop as stiff as the compression stop); the progressive
+    spring ``k3 delta^3``; the asymmetric damper ``(ratio - 1) c rate`` in rebound
+    (extension rate > 0), so rebound damps ``ratio`` times as hard as compression.
+    """
+    travel, k_bs, ratio, k3 = nl[NL_TRAVEL], nl[NL_KBS], nl[NL_RATIO], nl[NL_K3]
+    f = k3 * delta * delta * delta
+    if delta > travel:
+        f += k_bs * (delta - travel)
+    elif delta < -travel:
+        f += k_bs * (delta + travel)
+    if rate > 0.0:
+        f += (ratio - 1.0) * c * rate
+    return f
+
+
+@nb.njit(inline="always")
+def _nonlinear_forces(veh, nl, c_f, c_r, x_s, x_t, x_f, x_r, v_s, v_t, v_f, v_r, road_f, road_r):  # pragma: no cover
+    """Generalised forces (s, theta, tf, tr) the nonlinear elements add to the linear model.
+
+    A suspension element force f resisting its extension enters as ``-f e`` (model.py);
+    a tire that would pull (static load + ``k_t (z_R - z_t) + c_t (dz_R - dz_t)`` < 0)
+    gets back what the linear tire pulls, so its contact force is 0 (``road_*`` is the
+    road forcing ``k_t z_R + c_t dz_R`` of eq. 13).
+    """
+    a, b, c_tf, c_tr = veh[7], veh[8], veh[5], veh[6]
+    f_f = _element_force(x_s - a * x_t - x_f, v_s - a * v_t - v_f, c_f, nl)
+    f_r = _element_force(x_s + b * x_t - x_r, v_s + b * v_t - v_r, c_r, nl)
+    F_s = -f_f - f_r
+    F_t = a * f_f - b * f_r
+    F_f = f_f
+    F_r = f_r
+    if nl[NL_LIFTOFF] > 0.0:
+        contact_f = nl[NL_LOAD_F] + road_f - nl[NL_KTF] * x_f - c_tf * v_f
+        contact_r = nl[NL_LOAD_R] + road_r - nl[NL_KTR] * x_r - c_tr * v_r
+        if contact_f < 0.0:
+            F_f -= contact_f
+        if contact_r < 0.0:
+            F_r -= contact_r
+    return F_s, F_t, F_f, F_r
+
+
+@nb.njit(inline="always")
+def _kinv_times(B, d, R_c, R_s, R_t, R_f, R_r):  # pragma: no cover - compiled
+    """K_hat^-1 R for lane d (symmetric, packed upper triangle)."""
+    W = LANES
+    K = ROW_KINV * W + d
+    k00, k01, k02, k03, k04 = B[K], B[K + W], B[K + 2 * W], B[K + 3 * W], B[K + 4 * W]
+    k11, k12, k13, k14 = B[K + 5 * W], B[K + 6 * W], B[K + 7 * W], B[K + 8 * W]
+    k22, k23, k24 = B[K + 9 * W], B[K + 10 * W], B[K + 11 * W]
+    k33, k34, k44 = B[K + 12 * W], B[K + 13 * W], B[K + 14 * W]
+    return (k00 * R_c + k01 * R_s + k02 * R_t + k03 * R_f + k04 * R_r,
+            k01 * R_c + k11 * R_s + k12 * R_t + k13 * R_f + k14 * R_r,
+            k02 * R_c + k12 * R_s + k22 * R_t + k23 * R_f + k24 * R_r,
+            k03 * R_c + k13 * R_s + k23 * R_t + k33 * R_f + k34 * R_r,
+            k04 * R_c + k14 * R_s + k24 * R_t + k34 * R_f + k44 * R_r)  # fmt: skip
+
+
+@nb.njit(inline="always")
+def _lane_step_nl(B, d, veh, nm, nl, F_s, F_th, F_tf, F_tr, road_f, road_r, asym):  # pragma: no cover
+    """:func:`_lane_step` with the nonlinear elements: Newmark plus fixed-point corrections.
+
+    Scheme: the nonlinear forces N(x, v) enter eq. (9) at t_{n+1} as extra generalised
+    forces, so x_{n+1} = K_hat^-1 (R_lin + N_{n+1}) = y_lin + K_hat^-1 N_{n+1}. N_{n+1}
+    is found by fixed-point iteration from the predictor N(x_n, v_n): two corrections
+    at the latest (x, v). The iteration contracts by ~K_hat^-1 dN/dx ~ k / (a0 m), about
+    1e-2 for the stiffest element here at dt = 1 ms, so two corrections leave ~1e-6 of N.
+    ``asym`` (0/1) applies the damper asymmetry (the passive dampers; a semi-active
+    damper is the commanded coefficient).
+    """
+    W = LANES
+    m_c, m_s, I_s, m_tf, m_tr, c_tf, c_tr, a, b, r = veh
+    a0, a1, a2, a3, a4, a5, a6, a7 = nm
+    x_c, x_s, x_t, x_f, x_r = B[X_C * W + d], B[X_S * W + d], B[X_T * W + d], B[X_F * W + d], B[X_R * W + d]
+    v_c, v_s, v_t, v_f, v_r = B[V_C * W + d], B[V_S * W + d], B[V_T * W + d], B[V_F * W + d], B[V_R * W + d]
+    w_c, w_s, w_t, w_f, w_r = B[A_C * W + d], B[A_S * W + d], B[A_T * W + d], B[A_F * W + d], B[A_R * W + d]
+    c_s, c_f, c_r = B[(ROW_DAMP + 0) * W + d], B[(ROW_DAMP + 1) * W + d], B[(ROW_DAMP + 2) * W + d]
+    q_c = a1 * x_c + a4 * v_c + a5 * w_c
+    q_s = a1 * x_s + a4 * v_s + a5 * w_s
+    q_t = a1 * x_t + a4 * v_t + a5 * w_t
+    q_f = a1 * x_f + a4 * v_f + a5 * w_f
+    q_r = a1 * x_r + a4 * v_r + a5 * w_r
+    f_seat = c_s * (q_c - q_s + r * q_t)
+    f_front = c_f * (q_s - a * q_t - q_f)
+    f_rear = c_r * (q_s + b * q_t - q_r)
+    y_c, y_s, y_t, y_f, y_r = _kinv_times(
+        B, d,
+        m_c * (a0 * x_c + a2 * v_c + a3 * w_c) + f_seat,
+        m_s * (a0 * x_s + a2 * v_s + a3 * w_s) - f_seat + f_front + f_rear + F_s,
+        I_s * (a0 * x_t + a2 * v_t + a3 * w_t) + r * f_seat - a * f_front + b * f_rear + F_th,
+        m_tf * (a0 * x_f + a2 * v_f + a3 * w_f) - f_front + c_tf * q_f + F_tf,
+        m_tr * (a0 * x_r + a2 * v_r + a3 * w_r) - f_rear + c_tr * q_r + F_tr,
+    )  # fmt: skip
+    cf_nl, cr_nl = c_f * asym, c_r * asym
+    # predictor: the nonlinear forces at the start of the step
+    xs, xt, xf, xr, vs, vt, vf, vr = x_s, x_t, x_f, x_r, v_s, v_t, v_f, v_r
+    n_c = n_s = n_t = n_f = n_r = 0.0
+    z_c = z_s = z_t = z_f = z_r = 0.0
+    for _ in range(3):  # predictor + two corrections
+        N_s, N_t, N_f, N_r = _nonlinear_forces(veh, nl, cf_nl, cr_nl, xs, xt, xf, xr, vs, vt, vf, vr, road_f, road_r)
+        e_c, e_s, e_t, e_f, e_r = _kinv_times(B, d, 0.0, N_s, N_t, N_f, N_r)
+        z_c, z_s, z_t, z_f, z_r = y_c + e_c, y_s + e_s, y_t + e_t, y_f + e_f, y_r + e_r
+        n_c = a0 * (z_c - x_c) - a2 * v_c - a3 * w_c
+        n_s = a0 * (z_s - x_s) - a2 * v_s - a3 * w_s
+        n_t = a0 * (z_t - x_t) - a2 * v_t - a3 * w_t
+        n_f = a0 * (z_f - x_f) - a2 * v_f - a3 * w_f
+        n_r = a0 * (z_r - x_r) - a2 * v_r - a3 * w_r
+        xs, xt, xf, xr = z_s, z_t, z_f, z_r
+        vs, vt, vf, vr = v_s + a6 * w_s + a7 * n_s, v_t + a6 * w_t + a7 * n_t, v_f + a6 * w_f + a7 * n_f, v_r + a6 * w_r + a7 * n_r
+    B[X_C * W + d], B[X_S * W + d], B[X_T * W + d], B[X_F * W + d], B[X_R * W + d] = z_c, z_s, z_t, z_f, z_r
+    B[V_C * W + d] = v_c + a6 * w_c + a7 * n_c
+    B[V_S * W + d], B[V_T * W + d], B[V_F * W + d], B[V_R * W + d] = vs, vt, vf, vr
+    B[A_C * W + d], B[A_S * W + d], B[A_T * W + d], B[A_F * W + d], B[A_R * W + d] = n_c, n_s, n_t, n_f, n_r
+
+
+@nb.njit(inline="always")
 def _load_block(B, S, coef, lo, hi):  # pragma: no cover - compiled
     """Copy lanes lo:hi of S (15, n) and coef (N_COEF, n) into block B; pad with lane lo."""
     W = LANES
@@ -185,13 +326,14 @@ def _load_block(B, S, coef, lo, hi):  # pragma: no cover - compiled
 
 
 @cached_njit(parallel=True, fastmath=POPULATION_FASTMATH)
-def _population_rms_kernel(S0, coef, veh, nm, force_f, force_r, road_f, road_r):  # pragma: no cover
+def _population_rms_kernel(S0, coef, veh, nm, nl, force_f, force_r, road_f, road_r):  # pragma: no cover
     """Run every lane over the whole road; return sums of squares (3, n) of f1-f3 signals."""
     W = LANES
     n_lanes = S0.shape[1]
     n_steps = force_f.shape[0]
     sums = np.zeros((3, n_lanes))
     n_blocks = (n_lanes + W - 1) // W
+    nonlinear = nl[NL_ON] > 0.0
     for blk in nb.prange(n_blocks):
         lo = blk * W
         hi = min(lo + W, n_lanes)
@@ -208,8 +350,13 @@ def _population_rms_kernel(S0, coef, veh, nm, force_f, force_r, road_f, road_r):
             F_tr = force_r[k]
             y_f = road_f[k]
             y_r = road_r[k]
+            if nonlinear:
+                for d in range(W):
+                    _lane_step_nl(B, d, veh, nm, nl, 0.0, 0.0, F_tf, F_tr, F_tf, F_tr, 1.0)
+            else:
+                for d in range(W):
+                    _lane_step(B, d, veh, nm, 0.0, 0.0, F_tf, F_tr)
             for d in range(W):
-                _lane_step(B, d, veh, nm, 0.0, 0.0, F_tf, F_tr)
                 e_f = B[X_F * W + d] - y_f
                 e_r = B[X_R * W + d] - y_r
                 B[ROW_SUM * W + d] += B[A_C * W + d] * B[A_C * W + d]
@@ -222,7 +369,7 @@ def _population_rms_kernel(S0, coef, veh, nm, force_f, force_r, road_f, road_r):
 
 
 @cached_njit(parallel=True, fastmath=POPULATION_FASTMATH)
-def _history_kernel(S0, coef, veh, nm, force_f, force_r, out):  # pragma: no cover
+def _history_kernel(S0, coef, veh, nm, nl, force_f, force_r, out):  # pragma: no cover
     """Run every lane over the whole road keeping full histories: out (n_steps, 15, n)."""
     W = LANES
     n_steps = force_f.shape[0]
@@ -233,8 +380,12 @@ def _history_kernel(S0, coef, veh, nm, force_f, force_r, out):  # pragma: no cov
         hi = min(lo + W, n_lanes)
         B = np.zeros(POPULATION_ROWS * W)
         _load_block(B, S0, coef, lo, hi)
+        nonlinear = nl[NL_ON] > 0.0
         for k in range(n_steps):
-            if k > 0:
+            if k > 0 and nonlinear:
+                for d in range(W):
+                    _lane_step_nl(B, d, veh, nm, nl, 0.0, 0.0, force_f[k], force_r[k], force_f[k], force_r[k], 1.0)
+            elif k > 0:
                 for d in range(W):
                     _lane_step(B, d, veh, nm, 0.0, 0.0, force_f[k], force_r[k])
             for d in range(hi - lo):
@@ -255,10 +406,14 @@ def population_sums_of_squares(
     force_r: NDArray[np.float64],
     road_f: NDArray[np.float64],
     road_r: NDArray[np.float64],
+    nl: tuple[float, ...],
 ) -> NDArray[np.float64]:
-    """Sums over all samples of (seat acc^2, front tire defl^2, rear tire defl^2), (3, n)."""
+    """Sums over all samples of (seat acc^2, front tire defl^2, rear tire defl^2), (3, n).
+
+    ``nl``: :func:`nonlinear_constants` (with every element off the linear update runs).
+    """
     S0, coef, force_f, force_r, road_f, road_r = _contiguous(S0, coef, force_f, force_r, road_f, road_r)
-    return _population_rms_kernel(S0, coef, tuple(veh), tuple(nm), force_f, force_r, road_f, road_r)
+    return _population_rms_kernel(S0, coef, tuple(veh), tuple(nm), nl, force_f, force_r, road_f, road_r)
 
 
 def history(
@@ -268,9 +423,10 @@ def history(
     nm: NDArray[np.float64],
     force_f: NDArray[np.float64],
     force_r: NDArray[np.float64],
+    nl: tuple[float, ...],
 ) -> NDArray[np.float64]:
     """Full state histories (n_steps, 15, n) for a few lanes (memory O(n x steps))."""
     out = np.empty((force_f.shape[0], N_STATE, S0.shape[1]))
     S0, coef, force_f, force_r = _contiguous(S0, coef, force_f, force_r)
-    _history_kernel(S0, coef, tuple(veh), tuple(nm), force_f, force_r, out)
+    _history_kernel(S0, coef, tuple(veh), tuple(nm), nl, force_f, force_r, out)
     return out

@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..params import SPEED_RANGE
 from ..util.memory import check_memory
-from ..util.validate import Range, positive, real
+from ..util.validate import Range, positive, real, shown
 
 __all__ = [
     "DEFAULT_BAND", "ISO8608_LIMITS", "N0", "ROAD_CLASSES", "WAVINESS",
@@ -59,7 +59,7 @@ def check_classes(value: Any, name: str = "road_classes") -> str:
     valid = ", ".join(ISO8608_LIMITS)
     letters = list(value) if isinstance(value, (str, list, tuple)) else None
     if not letters or not all(isinstance(c, str) and c.upper() in ISO8608_LIMITS for c in letters):
-        raise ValueError(f"{name} must be a non-empty string of ISO 8608 classes ({valid}), got {value!r}")
+        raise ValueError(f"{name} must be a non-empty string of ISO 8608 classes ({valid}), got {shown(value)}")
     return "".join(c.upper() for c in letters)
 
 
@@ -85,9 +85,9 @@ def check_band(band: Any) -> tuple[float, float]:
     try:
         lo, hi = (float(b) for b in band)
     except (TypeError, ValueError, OverflowError):
-        raise ValueError(f"band must be a pair (n_lo, n_hi) [cycle/m], got {band!r}") from None
+        raise ValueError(f"band must be a pair (n_lo, n_hi) [cycle/m], got {shown(band)}") from None
     if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < lo < hi):
-        raise ValueError(f"band must satisfy 0 < n_lo < n_hi (finite) [cycle/m], got {band!r}")
+        raise ValueError(f"band must satisfy 0 < n_lo < n_hi (finite) [cycle/m], got {shown(band)}")
     return lo, hi
 
 

@@ -387,6 +387,57 @@ class Road:
             segments=segments, band=band, seed=seed_int, level=level, waviness=w,
         )  # fmt: skip
 
+    # ---- road events and algebra (road/events.py)
+    @classmethod
+    def bump(cls, height: float, length: float, *, position: float, road_length: float) -> Road:
+        """A 1-cos bump ``height/2 (1 - cos(2 pi (x - position)/length))`` [m] on a flat road."""
+        from .events import bump
+
+        return bump(height, length, position=position, road_length=road_length)
+
+    @classmethod
+    def pothole(cls, depth: float, length: float, *, position: float, road_length: float) -> Road:
+        """A 1-cos pothole ``depth`` [m] deep (the road goes down)."""
+        from .events import pothole
+
+        return pothole(depth, length, position=position, road_length=road_length)
+
+    @classmethod
+    def step(cls, height: float, *, position: float, road_length: float, ramp: float = 0.2) -> Road:
+        """A kerb ``height`` [m] high, reached over a half-cosine ramp of ``ramp`` [m]."""
+        from .events import step
+
+        return step(height, position=position, road_length=road_length, ramp=ramp)
+
+    @classmethod
+    def sine(cls, amplitude: float, wavelength: float, road_length: float) -> Road:
+        """``amplitude sin(2 pi x / wavelength)`` [m]."""
+        from .events import sine
+
+        return sine(amplitude, wavelength, road_length)
+
+    @classmethod
+    def swept_sine(cls, amplitude: float, wavelength_start: float, wavelength_end: float, road_length: float) -> Road:
+        """A sine with the spatial frequency swept linearly from 1/wavelength_start to 1/wavelength_end."""
+        from .events import swept_sine
+
+        return swept_sine(amplitude, wavelength_start, wavelength_end, road_length)
+
+    @classmethod
+    def concat(cls, roads: Sequence[Road]) -> Road:
+        """Roads end to end, heights continuous."""
+        from .events import concat
+
+        return concat(roads)
+
+    def __add__(self, other: Road) -> Road:
+        """The overlay: heights add on the common length."""
+        from .events import overlay
+
+        if not isinstance(other, Road):
+            return NotImplemented
+        return overlay(self, other)
+
     @classmethod
     def from_samples(cls, x: ArrayLike, y: ArrayLike) -> Road:
         """Measured road from heights y [m] at distances x [m].

@@ -48,16 +48,16 @@ class OutputLock:
                 fcntl.flock(f.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError:
                 f.seek(0)
-                holder = _describe(f.read())
+                what, holder = _describe(f.read())
                 f.close()
                 raise OutputLockedError(
-                    f"{str(self.path.parent)!r} is in use by another {self.what} ({holder}); "
+                    f"{str(self.path.parent)!r} is in use by another {what or self.what} ({holder}); "
                     f"wait for it to finish or choose another output directory"
                 ) from None
         f.seek(0)
         f.truncate()
         f.write(json.dumps({"pid": os.getpid(), "host": socket.gethostname(), "command": " ".join(sys.argv),
-                            "started": time.strftime("%Y-%m-%d %H:%M:%S")}) + "\n")  # fmt: skip
+                            "started": time.strftime("%Y-%m-%d %H:%M:%S"), "what": self.what}) + "\n")  # fmt: skip
         f.flush()
         self._file = f
         return self
@@ -71,10 +71,12 @@ class OutputLock:
             self._file = None
 
 
-def _describe(text: str) -> str:
+def _describe(text: str) -> tuple[str | None, str]:
+    """(what the holder is, e.g. "leaderboard", or None if unknown; who it is)."""
     try:
         info: dict[str, Any] = json.loads(text)
-        return (f"pid {info['pid']} on {info['host']}, started {info['started']}: "
-                f"{info['command']}")  # fmt: skip
-    except (ValueError, KeyError, TypeError):
-        return "a process that is starting up"
+        what = info.get("what")
+        return (what if isinstance(what, str) else None,
+                f"pid {info['pid']} on {info['host']}, started {info['started']}: {info['command']}")  # fmt: skip
+    except (ValueError, KeyError, TypeError, AttributeError):  # AttributeError: valid JSON, not a dict
+        return None, "a process that is starting up"

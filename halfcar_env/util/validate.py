@@ -32,6 +32,7 @@ __all__ = [
     "positive",
     "real",
     "seed",
+    "shown",
 ]
 
 #: Largest seed accepted (NumPy's SeedSequence takes any int >= 0; 2**63 - 1 keeps
@@ -68,6 +69,22 @@ class Range:
         return f"finite{unit}"
 
 
+def shown(value: Any, limit: int = 200) -> str:
+    """``repr(value)`` for an error message: one line, at most ``limit`` characters.
+
+    ``repr`` refuses ints of more than 4300 digits (a ValueError about int-to-str
+    conversion, which would hide the real message): those are shown by their size.
+    """
+    try:
+        text = repr(value)
+    except ValueError:  # an int over 4300 digits, or a container holding one
+        if isinstance(value, int):
+            return f"{'a negative' if value < 0 else 'an'} int of {value.bit_length()} bits"
+        return f"a {type(value).__name__} holding an int too long to print"
+    text = text.replace("\n", " ")
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def is_real(value: Any) -> bool:
     """An int or float (NumPy scalars too), not a bool, complex or string."""
     return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
@@ -84,13 +101,13 @@ def real(name: str, value: Any, rng: Range | None = None) -> float:
     else:
         what = f"a finite number {rng.describe()}"
     if not is_real(value):
-        raise ValueError(f"{name} must be {what}, got {value!r}")
+        raise ValueError(f"{name} must be {what}, got {shown(value)}")
     try:
         v = float(value)
     except OverflowError:  # an int beyond float64, e.g. 10**400
         v = math.inf
     if not math.isfinite(v) or not rng.contains(v):
-        raise ValueError(f"{name} must be {what}, got {value!r}")
+        raise ValueError(f"{name} must be {what}, got {shown(value)}")
     return v
 
 
@@ -107,7 +124,7 @@ def integer(name: str, value: Any, *, low: int | None = None, high: int | None =
     if ok and ((low is not None and value < low) or (high is not None and value > high)):
         ok = False
     if not ok:
-        raise ValueError(f"{name} must be an int{' ' + bounds if bounds else ''}, got {value!r}")
+        raise ValueError(f"{name} must be an int{' ' + bounds if bounds else ''}, got {shown(value)}")
     return int(value)
 
 
@@ -118,14 +135,14 @@ def choice(name: str, value: Any, options: Collection[Any]) -> Any:
     except TypeError:  # unhashable
         ok = False
     if not ok:
-        raise ValueError(f"{name} must be one of {', '.join(map(repr, options))}; got {value!r}")
+        raise ValueError(f"{name} must be one of {', '.join(map(repr, options))}; got {shown(value)}")
     return value
 
 
 def flag(name: str, value: Any) -> bool:
     """True or False (NumPy bools included), nothing else."""
     if not isinstance(value, (bool, np.bool_)):
-        raise ValueError(f"{name} must be True or False, got {value!r}")
+        raise ValueError(f"{name} must be True or False, got {shown(value)}")
     return bool(value)
 
 
@@ -135,7 +152,7 @@ def seed(name: str, value: Any, *, optional: bool = True) -> int | None:
         return None
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or not 0 <= value <= MAX_SEED:
         prefix = "None or " if optional else ""
-        raise ValueError(f"{name} must be {prefix}an int in [0, 2**63 - 1], got {value!r}")
+        raise ValueError(f"{name} must be {prefix}an int in [0, 2**63 - 1], got {shown(value)}")
     return int(value)
 
 
@@ -160,5 +177,5 @@ def as_finite_array(name: str, x: ArrayLike, min_ndim: int = 0) -> NDArray[np.fl
 def sequence_of_reals(name: str, value: Any, rng: Range | None = None) -> tuple[float, ...]:
     """A non-empty flat sequence of numbers, each in ``rng``."""
     if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)) or len(value) == 0:
-        raise ValueError(f"{name} must be a non-empty sequence of numbers, got {value!r}")
+        raise ValueError(f"{name} must be a non-empty sequence of numbers, got {shown(value)}")
     return tuple(real(f"{name}[{i}]", v, rng) for i, v in enumerate(value))
