@@ -1,4 +1,6 @@
-"""Core speed: evaluate_designs vs scipy.signal.lsim, spectral vs time domain, road synthesis.
+"""Core speed: evaluate_designs vs scipy.signal.lsim, spectral vs time domain, road synthesis,
+and the nonlinear car (bump stops, lift-off, rebound damping, progressive springs) against
+the linear one in both Newmark drivers (population and control).
 
 Run:  .venv/bin/python benchmarks/bench_core.py
 
@@ -59,6 +61,46 @@ def numpy_newmark_objectives(design: np.ndarray, inputs: hc.RoadInputs, params: 
         x, a = x_new, a_new
 
 
+#: Every nonlinear element on, sized to act on the paper's road (bump stops at 2 cm).
+NONLINEAR = hc.VehicleParams(tire_liftoff=True, bump_stop_travel=0.02, bump_stop_stiffness=2e5,
+                             damper_rebound_ratio=2.0, spring_progressive=5e7)  # fmt: skip
+
+
+def control_step_time(params: hc.VehicleParams, n: int, steps: int = 100) -> Callable[[], object]:
+    """A callable running ``steps`` control steps of ``n`` lanes (the env's kernel) on the paper road."""
+    from halfcar_env.envs.config import EnvConfig
+    from halfcar_env.kernels.backend import equilibrium
+
+    cfg = EnvConfig.from_kwargs(params=params, road_seed=0)
+    batch = cfg.make_batch(n)
+    lanes = np.arange(n)
+    batch.load_iso_roads(lanes, [0], cfg.road_classes, cfg.segment_length, cfg.speed, cfg.dt, cfg.params.wheelbase,
+                         shared=True)  # fmt: skip
+    S0 = equilibrium(np.array(cfg.passive_design), params, batch.road_start(lanes))
+    actions = np.zeros((n, 2))
+
+    def run() -> None:
+        batch.reset(lanes, S0)
+        for _ in range(steps):
+            batch.step(actions)
+
+    run()  # compile
+    return run
+
+
+def nonlinear_ratios(X: np.ndarray, road: hc.Road, repeats: int) -> tuple[float, float, float, float]:
+    """(population: linear s, nonlinear s; control: linear s, nonlinear s), best of interleaved repeats."""
+    speed, dt = hc.PAPER_SPEED, 1e-3
+    hc.evaluate_designs(X, road, speed, dt, NONLINEAR)  # compile
+    runs = [lambda: hc.evaluate_designs(X, road, speed, dt), lambda: hc.evaluate_designs(X, road, speed, dt, NONLINEAR),
+            control_step_time(hc.VehicleParams(), 256), control_step_time(NONLINEAR, 256)]  # fmt: skip
+    best = [np.inf] * 4
+    for _ in range(repeats):
+        for j, fn in enumerate(runs):
+            best[j] = min(best[j], best_of(fn, 1))
+    return best[0], best[1], best[2], best[3]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--pop", type=int, default=200)
@@ -87,6 +129,7 @@ def main() -> None:
     t_np = best_of(lambda: numpy_newmark_objectives(X[0], inputs, params, n_np), 2) * n_steps / n_np
     t_spec = best_of(lambda: hc.spectral_objectives(X, "C", speed), args.repeats) / args.pop
     t_road = best_of(lambda: hc.Road.iso8608("ABC", segment_length=100.0, seed=1), args.repeats)
+    p_lin, p_nl, c_lin, c_nl = nonlinear_ratios(X, road, args.repeats)
 
     # the lsim baseline computes the same objectives
     F = hc.evaluate_designs(X[:2], road, speed, dt)
@@ -110,6 +153,9 @@ def main() -> None:
     print(f"lsim and the kernel agree on f1-f3 within {agree:.1e} (relative)")
     print(f"peak traced memory of evaluate_designs({args.pop}): {peak / 1e6:.2f} MB (no time histories)")
     print(f"road synthesis, paper A->B->C 300 m road: {t_road * 1e3:.2f} ms")
+    print("nonlinear car (lift-off, bump stops, rebound damping, progressive springs) vs the linear one:")
+    print(f"RATIO nonlinear vs linear speed, population driver ({args.pop} designs): {p_lin / p_nl:5.2f}x  (target >= 0.5x)")
+    print(f"RATIO nonlinear vs linear speed, control driver (256 lanes x 100 steps): {c_lin / c_nl:5.2f}x  (target >= 0.5x)")
 
 
 if __name__ == "__main__":

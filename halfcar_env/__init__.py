@@ -31,7 +31,7 @@ from .params import (
     design_from_unit,
     design_to_unit,
 )
-from .road import DEFAULT_BAND, ISO8608_LIMITS, ROAD_CLASSES, Road, RoadInputs
+from .road import DEFAULT_BAND, ISO8608_LIMITS, ROAD_CLASSES, Road, RoadInputs, SpeedProfile
 from .simulate import PAPER_SPEED, SimulationResult, evaluate_designs, simulate
 from .spectral import frequency_response, spectral_objectives
 
@@ -54,6 +54,7 @@ __all__ = [
     "Road",
     "RoadInputs",
     "SimulationResult",
+    "SpeedProfile",
     "VehicleParams",
     "actuator_matrix",
     "damping_matrix",

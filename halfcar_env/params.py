@@ -69,7 +69,9 @@ def _param(default: float, rng: Range) -> Any:
     return field(default=default, metadata={"range": rng})
 
 
-_MASS, _INERTIA = Range(0.0, 1e5, "kg"), Range(0.0, 1e6, "kg m^2")
+# Masses and the inertia are bounded below too: k / m of a 1e-310 kg mass overflows the
+# natural frequencies (no car has a part lighter than 10 g).
+_MASS, _INERTIA = Range(0.01, 1e5, "kg", low_inclusive=True), Range(0.01, 1e6, "kg m^2", low_inclusive=True)
 _STIFF, _DAMP, _ARM = Range(0.0, 1e9, "N/m"), Range(0.0, 1e7, "N s/m"), Range(0.0, 20.0, "m")
 
 

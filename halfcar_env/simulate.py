@@ -7,6 +7,10 @@ Conventions, next to the equations they concern:
 * Road inputs: the front wheel at x = v t sees y(x) and dy/dt = v dy/dx; the rear
   wheel sees the same road delayed by tau = (a + b)/v, eq. (20). Before it reaches
   x = 0 (t < tau) it rolls on a flat lead-in at the road's start height.
+* Speed: a constant [m/s] or a :class:`~halfcar_env.road.speed.SpeedProfile` v(t)
+  (or its (t, v) pairs). With a profile the front wheel is at x(t) = integral of v,
+  T is the time it reaches the road end, the rear wheel follows at x(t) - (a + b)
+  (its delay varies with speed), and the time-step check uses the top speed.
 * Initial state: at rest (dz/dt = 0) in static equilibrium on the initial road
   heights, K z_0 = [0, 0, 0, k_tf z_Rf(0), k_tr z_Rr(0)]; the initial accelerations
   follow from eq. (9) at t = 0, M a_0 = F(0) - K z_0 (only the tire dampers act).
@@ -24,17 +28,18 @@ from numpy.typing import ArrayLike, NDArray
 from .kernels import newmark
 from .metrics import EpisodeMetrics, episode_metrics, paper_objectives
 from .model import equilibrium_state, natural_frequencies
-from .params import DT_RANGE, SPEED_RANGE, VehicleParams, as_design_array, as_params
+from .params import DT_RANGE, VehicleParams, as_design_array, as_params
 from .road import Road, RoadInputs
+from .road.speed import SpeedLike, SpeedProfile, as_speed, top_speed
 from .util.validate import real
 
 PAPER_SPEED = 24.4  # [m/s] section 4.3
 DEFAULT_DT = 1e-3  # [s] (NOTES item 8: resolves the ~70 Hz input and ~13 Hz wheel hop)
 
 
-def validate_run(speed: float, dt: float) -> tuple[float, float]:
-    """Speed [m/s] and dt [s] inside their plausible ranges (params.SPEED_RANGE, DT_RANGE)."""
-    return real("speed", speed, SPEED_RANGE), real("dt", dt, DT_RANGE)
+def validate_run(speed: SpeedLike, dt: float) -> tuple[float | SpeedProfile, float]:
+    """Speed [m/s] or SpeedProfile and dt [s] inside their plausible ranges (params.SPEED_RANGE, DT_RANGE)."""
+    return as_speed(speed), real("dt", dt, DT_RANGE)
 
 
 def check_time_step(
@@ -44,7 +49,8 @@ def check_time_step(
 
     Ten steps per period of the highest undamped mode keeps Newmark's period error
     below ~3 %; the road's highest temporal frequency v n_max (eq. 2) must lie below
-    the Nyquist frequency 1/(2 dt) or the input aliases.
+    the Nyquist frequency 1/(2 dt) or the input aliases.  For a speed profile pass its
+    top speed [m/s]: the input's instantaneous frequency v(t) n_max is highest there.
     """
     f_max = float(natural_frequencies(X, params).max())
     dt_max = 1.0 / (10.0 * f_max)
@@ -80,7 +86,7 @@ class Prepared:
 def prepare(
     designs: ArrayLike,
     road: Road,
-    speed: float,
+    speed: SpeedLike,
     dt: float,
     params: VehicleParams | None = None,
     gamma: float = 0.5,
@@ -93,9 +99,9 @@ def prepare(
         raise ValueError(f"road must be a halfcar_env.Road, got {type(road).__name__}")
     speed, dt = validate_run(speed, dt)
     X = as_design_array(designs, check_bounds=check_bounds)
-    check_time_step(X, road.band, float(speed), float(dt), params)
+    check_time_step(X, road.band, top_speed(speed), float(dt), params)  # the band is widest at top speed
     nm = newmark.newmark_constants(float(dt), gamma, beta)
-    inputs = road.sample(float(speed), float(dt), params.wheelbase)
+    inputs = road.sample(speed, float(dt), params.wheelbase)
     force_front = params.k_tf * inputs.z_front + params.c_tf * inputs.zd_front  # eq. (13)
     force_rear = params.k_tr * inputs.z_rear + params.c_tr * inputs.zd_rear
     S0 = equilibrium_state(
@@ -117,7 +123,7 @@ def prepare(
 def evaluate_designs(
     designs: ArrayLike,
     road: Road,
-    speed: float = PAPER_SPEED,
+    speed: SpeedLike = PAPER_SPEED,
     dt: float = DEFAULT_DT,
     params: VehicleParams | None = None,
     *,
@@ -205,7 +211,7 @@ class SimulationResult:
 def simulate(
     design: ArrayLike,
     road: Road,
-    speed: float = PAPER_SPEED,
+    speed: SpeedLike = PAPER_SPEED,
     dt: float = DEFAULT_DT,
     params: VehicleParams | None = None,
     *,

@@ -34,6 +34,7 @@ vectorises like the Newmark kernel.
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -41,6 +42,7 @@ from numpy.typing import ArrayLike, NDArray
 from .kernels.spectral_kernel import spectral_sums
 from .params import SPEED_RANGE, VehicleParams, as_design_array, as_params
 from .road.iso8608 import DEFAULT_BAND, ISO8608_LIMITS, ROAD_CLASSES, check_band, psd_displacement
+from .road.speed import SpeedProfile
 from .util.validate import integer, positive, real
 
 
@@ -76,6 +78,20 @@ def resolve_class_level(road_class: str | float, level: str = "mean") -> float:
     return positive("G_d(n0)", road_class, "m^3")
 
 
+def _refuse_profile(speed: Any) -> None:
+    """A SpeedProfile (or its (t, v) pairs) is a ValueError here; anything else passes on.
+
+    The oracle is the stationary response at one speed (eq. 2 maps n to f = v n and
+    eq. 20 fixes tau = (a + b)/v); a time-varying speed has neither.
+    """
+    if isinstance(speed, (SpeedProfile, list, tuple)) or (isinstance(speed, np.ndarray) and speed.ndim > 0):
+        v = SpeedProfile.of(speed)  # a malformed profile gets its own message
+        raise ValueError(
+            "the spectral oracle assumes a constant speed (a stationary response); got a speed profile "
+            f"with speeds {min(v.speeds):g}..{v.top_speed:g} m/s: use simulate or evaluate_designs"
+        )
+
+
 def spectral_objectives(
     designs: ArrayLike,
     road_class: str | float = "C",
@@ -97,6 +113,7 @@ def spectral_objectives(
     params = as_params(params)
     X = as_design_array(designs, check_bounds=check_bounds)
     gd = resolve_class_level(road_class, level)
+    _refuse_profile(speed)
     speed = real("speed", speed, SPEED_RANGE)
     n_lo, n_hi = check_band(band)
     panels = integer("panels", panels, low=1, high=100_000)
@@ -123,6 +140,7 @@ def frequency_response(
     """
     from .model import damping_matrix, mass_matrix, stiffness_matrix
 
+    _refuse_profile(speed)
     params = as_params(params)
     X = as_design_array(design, check_bounds=False)
     f = np.atleast_1d(np.asarray(frequencies, dtype=np.float64))

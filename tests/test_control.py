@@ -328,7 +328,7 @@ def test_lanes_are_independent_and_builds_bit_identical(actuator: str) -> None:
         for a in acts:
             obs = np.empty((n, b.obs_dim), np.float32)
             out, vec = np.empty((C.N_OUT, n)), np.empty((n, C.N_VEC))
-            assert fn(b.blocks, b.consts, b.shared, b.own, b.lanes, b.vdt, a, b.queue, b.head, obs, out, vec) == -1
+            assert fn(b.blocks, b.consts, b.shared, b.own, b.lanes, b.vdt, b.ptab, a, b.queue, b.head, obs, out, vec) == -1
             b.head += 1
             obs_all.append(obs)
             out_all.append(out)

@@ -262,7 +262,9 @@ def test_python_list_and_float64_actions() -> None:
         ({"reward_weights": {"seat_acc": -1.0}}, r"must be a finite number in \[0, 1e\+06\]"),
         ({"travel_limit": 0.0}, "travel_limit must be"),
         ({"terminate_on_limit": "yes"}, "terminate_on_limit must be True or False"),
-        ({"params": {"m_s": 1.0}}, "params must be a halfcar_env.VehicleParams"),
+        ({"params": {"mass": 1.0}}, "unknown VehicleParams field"),
+        ({"params": 3}, "params must be a halfcar_env.VehicleParams or a dict"),
+        ({"params": {"m_s": -1.0}}, "VehicleParams.m_s must be"),
         ({"render_mode": "human"}, "render_mode must be one of None, 'rgb_array'"),
     ],
 )

@@ -14,6 +14,17 @@ import halfcar_env as hc
 from halfcar_env.envs.vector import HalfCarRoadVectorEnv
 
 SHORT = {"road_classes": "AB", "segment_length": 10.0}  # 81 steps per episode
+#: Every realistic-scenario option at once (issue 12): events, a speed profile, a randomised
+#: nonlinear car, sensor noise, bias and delay.
+REALISTIC = {
+    "road_events": [{"kind": "bump", "height": 0.04, "length": 0.5, "position": 8.0},
+                    {"kind": "pothole", "depth": 0.03, "length": 0.4, "position": 14.0}],
+    "speed_profile": [(0.0, 15.0), (0.5, 25.0), (1.0, 20.0)],
+    "randomize": {"m_s": (0.8, 1.3), "k_tf": (0.9, 1.1), "c_tr": (0.7, 1.3)},
+    "params": {"tire_liftoff": True, "bump_stop_travel": 0.03, "bump_stop_stiffness": 1e5,
+               "damper_rebound_ratio": 2.0, "spring_progressive": 2e6},
+    "sensor_noise": 0.05, "sensor_bias": 0.02, "observation_delay": 2, "preview_distance": 2.0,
+}  # fmt: skip
 
 
 def make_vec(n: int, **kwargs) -> gym.vector.VectorEnv:
@@ -37,6 +48,8 @@ def test_make_vec_uses_the_native_vector_env() -> None:
         (3, {"actuator": "semi_active", "actuator_lag": 0.02, "actuator_delay": 1}),
         (70, {"observation": "full_state", "preview_distance": 1.5, "actuator_delay": 2}),  # > 64: parallel build
         (70, {"actuator": "semi_active", "terminate_on_limit": True, "travel_limit": 0.01}),
+        (3, REALISTIC),
+        (70, {**REALISTIC, "actuator": "semi_active"}),
     ],
 )
 def test_vector_env_equals_single_envs(n: int, kwargs: dict) -> None:
@@ -88,7 +101,7 @@ def assert_infos_equal(a: dict, b: dict, where: str = "info") -> None:
 
 @pytest.mark.parametrize("autoreset", ["same_step", "next_step"])
 @pytest.mark.parametrize("kwargs", [{}, {"actuator": "semi_active", "terminate_on_limit": True, "travel_limit": 0.01},
-                                    {"mode": "design"}])
+                                    {"mode": "design"}, REALISTIC])
 def test_infos_match_sync_vector_env_key_for_key(autoreset: str, kwargs: dict) -> None:
     """Native vector env == Gymnasium's SyncVectorEnv of single envs: obs, rewards, flags and
     infos (masks, final_obs, final_info, reset infos on autoreset steps), in both modes."""

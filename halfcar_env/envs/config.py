@@ -29,10 +29,12 @@ from ..params import (
     VehicleParams,
     as_design_array,
 )
-from ..road import DEFAULT_BAND, Road
+from ..road import DEFAULT_BAND, Road, SpeedProfile
 from ..road.iso8608 import check_classes, check_segment_lengths
+from ..road.speed import top_speed
 from ..simulate import PAPER_SPEED, check_time_step
 from ..util.validate import MAX_SEED, Range, choice, flag, integer, real, seed
+from .episode import NOISE_RANGE, check_events, check_randomize, events_road, extreme_params, with_events
 from .observations import OBS_BOUND, OBSERVATIONS, PREVIEW_SCALE, SENSOR_SCALES
 from .rewards import DEFAULT_REWARD_WEIGHTS, REWARD_SCALES
 
@@ -109,6 +111,8 @@ class EnvConfig:
     road_classes: str = _option("ABC", doc="ISO 8608 classes of the segments, in order")
     segment_length: float | tuple[float, ...] = _option(100.0, doc="one value or one per class", unit="m")
     speed: float = _option(PAPER_SPEED, doc="driving speed", unit="m/s")
+    speed_profile: SpeedProfile | None = _option(None, doc="[(t0, v0), (t1, v1), ...]: a piecewise-linear speed "
+                                                 "instead of speed", unit="s, m/s")  # fmt: skip
     road_seed: int | None = _option(None, doc="fixes the road (design mode: 0)", scenario=False)
     vary_road: bool = _option(True, doc="a new road per episode (default: not road_seed; design: False)",
                               scenario=False)  # fmt: skip
@@ -116,7 +120,16 @@ class EnvConfig:
                                                 doc="dict of the weights of seat_acc, tire_front, tire_rear, effort")
     travel_limit: float = _option(0.08, doc="suspension travel limit", unit="m")
     terminate_on_limit: bool = _option(False, doc="end the episode on a travel-limit hit or a tire lift-off")
-    params: VehicleParams = _option(doc="vehicle constants (Table 2)", factory=VehicleParams, scenario=False)
+    road_events: tuple[dict[str, Any], ...] = _option((), doc="events overlaid on every episode's road: dicts with "
+                                                      "a kind (bump, pothole, step, sine, swept_sine) and its "
+                                                      "arguments (hc.Road.bump ...)", unit="m")  # fmt: skip
+    randomize: tuple[tuple[str, float, float], ...] = _option((), doc="multiplicative ranges of VehicleParams "
+                                                              "fields drawn each reset, {'m_s': (0.8, 1.2)}")  # fmt: skip
+    sensor_noise: float = _option(0.0, doc="std of white noise on every observation entry, relative to its scale")
+    sensor_bias: float = _option(0.0, doc="std of a per-episode bias on every observation entry, relative to its scale")
+    observation_delay: int = _option(0, doc="observation delay", unit="control steps")
+    params: VehicleParams = _option(doc="vehicle constants (Table 2) and nonlinear elements: a VehicleParams or a "
+                                    "dict of its fields", factory=VehicleParams)  # fmt: skip
     render_mode: str | None = _option(None, doc='None or "rgb_array"', scenario=False)
 
     # ---- derived
@@ -136,11 +149,37 @@ class EnvConfig:
         base = len(SENSOR_SCALES) if self.observation == "sensors" else 14
         return base + self.n_preview
 
+    def road_length(self) -> float:
+        """Length [m] of this config's ISO road."""
+        seg = self.segment_length
+        return float(sum(seg)) if isinstance(seg, tuple) else seg * len(self.road_classes)
+
+    @property
+    def drive_speed(self) -> float | SpeedProfile:
+        """The speed episodes drive at: ``speed_profile`` if given, else ``speed``."""
+        return self.speed if self.speed_profile is None else self.speed_profile
+
     def road_samples(self) -> int:
         """Time samples of this config's road at its speed and dt (eq. 20's run)."""
-        seg = self.segment_length
-        length = float(sum(seg)) if isinstance(seg, tuple) else seg * len(self.road_classes)
-        return math.floor(length / self.speed / self.dt + 1e-9) + 1  # as Road.n_samples counts
+        if self.speed_profile is not None:
+            return self.speed_profile.n_samples(self.road_length(), self.dt)
+        return math.floor(self.road_length() / self.speed / self.dt + 1e-9) + 1  # as Road.n_samples counts
+
+    @property
+    def per_lane_physics(self) -> bool:
+        """Whether each lane carries its own vehicle (``randomize``)."""
+        return bool(self.randomize)
+
+    @property
+    def road_objects(self) -> bool:
+        """Whether episodes need Road objects (events overlaid, or a speed profile, which the
+        batched ISO synthesis does not sample), not only the batched ISO tables."""
+        return bool(self.road_events) or self.speed_profile is not None
+
+    @property
+    def draws_episode(self) -> bool:
+        """Whether a reset draws vehicle or sensor values (episode.py) besides the road."""
+        return bool(self.randomize) or self.sensor_noise > 0.0 or self.sensor_bias > 0.0
 
     @property
     def weights(self) -> dict[str, float]:
@@ -206,19 +245,34 @@ class EnvConfig:
         out["road_classes"] = check_classes(k["road_classes"])
         out["segment_length"] = _lengths("segment_length", k["segment_length"], len(out["road_classes"]))
         out["speed"] = real("speed", k["speed"], SPEED_RANGE)
+        out["speed_profile"] = None if k["speed_profile"] is None else SpeedProfile.of(k["speed_profile"])
+        if out["speed_profile"] is not None and "speed" in kwargs:
+            raise ValueError("pass speed (constant) or speed_profile, not both")
         out["vary_road"], out["road_seed"] = _road_choice(out["mode"], kwargs.get("vary_road"), k["road_seed"])
         out["reward_weights"] = _reward_weights(out["mode"], kwargs.get("reward_weights"))
         out["travel_limit"] = real("travel_limit", k["travel_limit"], TRAVEL_RANGE)
         out["terminate_on_limit"] = flag("terminate_on_limit", k["terminate_on_limit"])
-        params = kwargs.get("params")
-        params = VehicleParams() if params is None else params
-        if not isinstance(params, VehicleParams):
-            raise ValueError(f"params must be a halfcar_env.VehicleParams, got {type(params).__name__}")
-        out["params"] = params
+        out["params"] = params = _params(kwargs.get("params"))
+        out["road_events"] = check_events(k["road_events"])
+        out["randomize"] = check_randomize(kwargs.get("randomize"), params)
+        out["sensor_noise"] = real("sensor_noise", k["sensor_noise"], NOISE_RANGE)
+        out["sensor_bias"] = real("sensor_bias", k["sensor_bias"], NOISE_RANGE)
+        out["observation_delay"] = integer("observation_delay", k["observation_delay"], low=0, high=MAX_DELAY)
+        perturbing = [name for name in ("randomize", "sensor_noise", "sensor_bias", "observation_delay") if out[name]]
+        if perturbing and out["mode"] == "design":
+            raise ValueError(f"{', '.join(perturbing)} apply to mode='control' (design mode evaluates a design "
+                             f"on the configured car)")  # fmt: skip
+        if (out["sensor_noise"] or out["sensor_bias"]) and out["observation"] != "sensors":
+            raise ValueError("sensor_noise and sensor_bias apply to observation='sensors' "
+                             "(full_state is the exact, privileged state)")  # fmt: skip
         out["render_mode"] = choice("render_mode", k["render_mode"], RENDER_MODES)
         cfg = cls(**out)
+        if cfg.road_events:  # the events must fit the configured road (a longer road from options is checked then)
+            events_road(cfg.road_events, cfg.road_length())
         try:  # dt must resolve the model's highest mode and the road's band at this speed
-            check_time_step(np.array(cfg.passive_design)[None], DEFAULT_BAND, cfg.speed, cfg.dt, params)
+            stiffest = extreme_params(params, cfg.randomize)
+            check_time_step(np.array(cfg.passive_design)[None], DEFAULT_BAND, top_speed(cfg.drive_speed), cfg.dt,
+                            stiffest)  # fmt: skip
         except ValueError as exc:
             raise ValueError(f"dt/speed: {exc}") from None
         return cfg
@@ -227,6 +281,7 @@ class EnvConfig:
         """The options as ``gym.make`` kwargs (``from_kwargs(**cfg.as_kwargs()) == cfg``)."""
         kw = {f.name: getattr(self, f.name) for f in fields(self)}
         kw["reward_weights"] = self.weights
+        kw["randomize"] = {name: (lo, hi) for name, lo, hi in self.randomize}
         return kw
 
 
@@ -306,6 +361,21 @@ def _road_choice(mode: str, vary: Any, road_seed: Any) -> tuple[bool, int | None
     return bool(vary), (None if vary else (0 if s is None else s))
 
 
+def _params(value: Any) -> VehicleParams:
+    """A VehicleParams, or a dict of its fields (defaults for the rest)."""
+    if value is None:
+        return VehicleParams()
+    if isinstance(value, VehicleParams):
+        return value
+    if isinstance(value, Mapping):
+        names = [f.name for f in fields(VehicleParams)]
+        bad = sorted(set(value) - set(names), key=str)
+        if bad:
+            raise ValueError(f"params: unknown VehicleParams field(s) {bad}; valid fields are {', '.join(names)}")
+        return VehicleParams(**value)
+    raise ValueError(f"params must be a halfcar_env.VehicleParams or a dict of its fields, got {type(value).__name__}")
+
+
 def _reward_weights(mode: str, value: Any) -> tuple[float, ...]:
     w = value or {}
     keys = ", ".join(DEFAULT_REWARD_WEIGHTS)
@@ -348,6 +418,8 @@ def parse_reset_options(options: Mapping[str, Any] | None, cfg: EnvConfig) -> di
         seg = options.get("segment_length", cfg.segment_length if np.ndim(cfg.segment_length) == 0 else 100.0)
         out["segment_length"] = _lengths("options['segment_length']", seg, len(classes))
     if "speed" in options:
+        if cfg.speed_profile is not None:
+            raise ValueError("options['speed'] cannot change the speed of an env made with a speed_profile")
         out["speed"] = real("options['speed']", options["speed"], SPEED_RANGE)
     return out
 
@@ -357,15 +429,15 @@ def draw_road(cfg: EnvConfig, rng: np.random.Generator, opts: Mapping[str, Any],
     """The road of a new episode and its seed (None for a given Road).
 
     ``options['road']``, else ``Road.iso8608`` of :func:`episode_road` (a fixed road
-    is synthesised once and kept in ``cache``).
+    is synthesised once and kept in ``cache``); ``road_events`` overlaid on either.
     """
     if "road" in opts:
-        return opts["road"], None
+        return with_events(opts["road"], cfg.road_events), None
     classes, seg, road_seed = episode_road(cfg, rng, opts)
     key = (classes, seg, road_seed)
     road = cache.get(key)
     if road is None:
-        road = Road.iso8608(classes, seg, seed=road_seed)
+        road = with_events(Road.iso8608(classes, seg, seed=road_seed), cfg.road_events)
         if not cfg.vary_road and "seed" not in opts:
             cache.clear()
             cache[key] = road
@@ -397,12 +469,21 @@ def draw_road_seed(rng: np.random.Generator) -> int:
     return int(rng.integers(0, MAX_SEED))
 
 
-def episode_speed_check(cfg: EnvConfig, band: tuple[float, float] | None, speed: float,
-                        checked: set[tuple[Any, float]]) -> None:  # fmt: skip
+def episode_speed_check(cfg: EnvConfig, band: tuple[float, float] | None, speed: float | SpeedProfile,
+                        checked: set[tuple[Any, Any]]) -> None:  # fmt: skip
     """The time-step check for a road band (None: measured) and speed not seen before
-    (``checked`` remembers)."""
+    (``checked`` remembers): at a profile's top speed, for the stiffest randomised car."""
     key = (band, speed)
     if key not in checked:
-        check_time_step(np.array(cfg.passive_design)[None], band, speed, cfg.dt, cfg.params)
+        stiffest = extreme_params(cfg.params, cfg.randomize)
+        check_time_step(np.array(cfg.passive_design)[None], band, top_speed(speed), cfg.dt, stiffest)
         checked.add(key)
 
+
+def wheel_motion(speed: float | SpeedProfile, t: Any) -> tuple[Any, Any]:
+    """(speed [m/s], front-wheel position x [m]) at times t [s] of an episode at ``speed``
+    (floats for a float t, arrays for arrays)."""
+    if isinstance(speed, SpeedProfile):
+        v, x = speed.speed(t), speed.distance(t)
+        return (float(v), float(x)) if np.ndim(t) == 0 else (v, x)
+    return speed, speed * t

@@ -12,14 +12,13 @@ from dataclasses import replace
 from typing import Any
 
 import gymnasium as gym
-from gymnasium.envs.registration import EnvSpec
 import numpy as np
+from gymnasium.envs.registration import EnvSpec
 from numpy.typing import ArrayLike, NDArray
 
 from ..kernels import layout as L
-from ..kernels.backend import equilibrium
 from ..params import DEFAULT_DESIGN, design_from_unit
-from ..road import DEFAULT_BAND, Road
+from ..road import DEFAULT_BAND, Road, SpeedProfile
 from ..simulate import evaluate_designs
 from .config import (
     EnvConfig,
@@ -29,7 +28,9 @@ from .config import (
     episode_road,
     episode_speed_check,
     parse_reset_options,
+    wheel_motion,
 )
+from .episode import draw_episode, start_lanes
 from .observations import OBS_BOUND, observation_layout, sensor_table
 from .rewards import design_reward
 
@@ -40,6 +41,8 @@ _OPTIONS = frozenset(env_options())
 # the layout's named outputs, bound once (module globals are cheaper than L.X lookups per step)
 _REWARD, _TERMINATED, _TRUNCATED, _TERMS = L.OUT_REWARD, L.OUT_TERMINATED, L.OUT_TRUNCATED, L.OUT_REWARD_TERMS
 _HITS, _LIFTS, _POWER, _T = L.OUT_EPISODE_HITS, L.OUT_EPISODE_LIFTOFFS, L.OUT_MEAN_POWER, L.OUT_T
+_COST = L.OUT_COST
+_LANE0 = np.zeros(1, dtype=np.int64)
 _RV, _STATE, _FORCE, _DAMPING = L.VEC["reward_vector"], L.VEC["state"], L.VEC["force"], L.VEC["damping"]
 
 
@@ -170,12 +173,13 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
         self._design_mode = cfg.mode == "design"
         self._batch = None if self._design_mode else cfg.make_batch(1)
         self._road_cache: dict[Any, Road] = {}
-        self._ref_objectives: tuple[Road, float, NDArray[np.float64]] | None = None
-        self._checked: set[tuple[Any, float]] = {(DEFAULT_BAND, cfg.speed)}
+        self._ref_objectives: tuple[Road, float | SpeedProfile, NDArray[np.float64]] | None = None
+        self._checked: set[tuple[Any, Any]] = {(DEFAULT_BAND, cfg.speed)}
         self._road: Road | None = None  # the episode's Road, built on first use for ISO roads
         self._road_spec: tuple[str, Any, int] | None = None  # (classes, segment lengths, seed)
         self.road_seed: int | None = None
-        self.speed: float = cfg.speed
+        self.speed: float | SpeedProfile = cfg.drive_speed  # this episode's (options['speed'] may change it)
+        self.episode_params = cfg.params  # this episode's vehicle (randomize draws it at reset)
         self._act_shape = self.action_space.shape
         self._last_obs: NDArray[np.float32] | None = None
 
@@ -229,9 +233,9 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
         super().reset(seed=seed)
         cfg = self.config
         opts = parse_reset_options(options, cfg)
-        speed = opts.get("speed", cfg.speed)
+        speed = opts.get("speed", cfg.drive_speed)
         batch = self._batch
-        if batch is None or "road" in opts:  # design mode, or a Road given in the options
+        if batch is None or "road" in opts or cfg.road_objects:  # design mode, a given Road, events
             road, road_seed = draw_road(cfg, self.np_random, opts, self._road_cache)
             episode_speed_check(cfg, road.band, speed, self._checked)
             self._road, self._road_spec = road, None
@@ -243,12 +247,17 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
             batch.load_iso_roads([0], [road_seed], classes, seg, speed, cfg.dt, cfg.params.wheelbase, shared=True)
             self._road, self._road_spec = None, (classes, seg, road_seed)
         self.road_seed, self.speed = road_seed, speed
+        draw = draw_episode(self.np_random, cfg) if cfg.draws_episode else None
+        self.episode_params = cfg.params if draw is None else draw.params
         info: dict[str, Any] = {"road_seed": self._road_seed_info, "t": 0.0}
+        if cfg.randomize:
+            assert draw is not None
+            info["params"] = dict(draw.drawn)
         if batch is None:
             obs = np.zeros(3, dtype=np.float32)
         else:
-            S0 = equilibrium(np.array(cfg.passive_design), cfg.params, batch.road_start([0]))
-            obs = batch.reset([0], S0)[0]
+            obs_m, S0 = start_lanes(cfg, batch, _LANE0, None if draw is None else [draw])
+            obs = obs_m[0]
             info["state"] = S0[:10, 0].copy()
         self._last_obs = obs
         return obs, info
@@ -270,6 +279,11 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
         self._last_obs = obs
         info = step_info(v, vec[0])
         info["road_seed"] = self._road_seed_info
+        speed = self.speed
+        if type(speed) is float:
+            info["speed"], info["x"] = speed, speed * v[_T]
+        else:
+            info["speed"], info["x"] = wheel_motion(speed, v[_T])
         return obs, v[_REWARD], v[_TERMINATED] > 0.0, v[_TRUNCATED] > 0.0, info
 
     def _design_step(self, a: NDArray[np.float64]) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
@@ -338,7 +352,7 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
             t = float(self._batch.sample_index()[0]) * self.config.dt
         else:
             state, t = np.zeros(15), 0.0
-        return render_frame(state, road, self.speed * t, self.config.params)
+        return render_frame(state, road, float(wheel_motion(self.speed, t)[1]), self.config.params)
 
 
 HalfCarRoadEnv.__doc__ = (HalfCarRoadEnv.__doc__ or "").replace("<<SENSOR_TABLE>>", _indent(sensor_table())).replace(
@@ -361,6 +375,7 @@ def step_info(v: list[float], w: NDArray[np.float64]) -> dict[str, Any]:
         "actuator_power": v[_POWER],
         "damping": w[_DAMPING],
         "t": v[_T],
+        "cost": v[_COST],
     }
 
 

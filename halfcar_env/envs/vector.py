@@ -36,12 +36,13 @@ from gymnasium.vector.utils import batch_space
 from numpy.typing import ArrayLike, NDArray
 
 from ..kernels import layout as L
-from ..kernels.backend import equilibrium
 from ..params import DEFAULT_DESIGN, design_from_unit
-from ..road import DEFAULT_BAND, Road
+from ..road import DEFAULT_BAND, Road, SpeedProfile
+from ..road.speed import top_speed
 from ..simulate import evaluate_designs
 from ..util.memory import check_memory
-from .config import EnvConfig, draw_road, episode_road, episode_speed_check, parse_reset_options
+from .config import EnvConfig, draw_road, episode_road, episode_speed_check, parse_reset_options, wheel_motion
+from .episode import draw_episode, start_lanes
 from .observations import OBS_BOUND
 from .rewards import REWARD_INFO_KEYS, design_reward
 from .single import as_action
@@ -58,7 +59,9 @@ def _with_masks(infos: dict[str, NDArray[Any]], mask: NDArray[np.bool_]) -> dict
     out: dict[str, Any] = {}
     everyone = bool(mask.all())
     for key, value in infos.items():
-        if everyone:
+        if isinstance(value, dict):  # a nested info dict: batched key by key, as Sync recurses
+            out[key] = _with_masks(value, mask)
+        elif everyone:
             out[key] = value
         else:
             out[key] = np.zeros_like(value)
@@ -74,11 +77,21 @@ def _merged(step: dict[str, NDArray[Any]], reset: dict[str, NDArray[Any]], ids: 
     stepped = np.ones(n, dtype=bool)
     stepped[ids] = False
     out = _with_masks(step, stepped) if stepped.any() else {}  # a key no env reported is absent
-    for key, value in reset.items():
-        if key not in out:
-            out[key] = np.zeros((n, *value.shape[1:]), dtype=value.dtype)
+    return _scatter(out, reset, ids, n)
+
+
+def _scatter(out: dict[str, Any], rows: dict[str, Any], ids: NDArray[np.int64], n: int) -> dict[str, Any]:
+    """Put ``rows`` (one row per id; nested dicts recursively) at ``ids`` of ``out``'s
+    (n, ...) arrays, creating absent keys with zeros and their ``_key`` masks."""
+    for key, value in rows.items():
+        if isinstance(value, dict):
+            out[key] = _scatter(out.get(key, {}), value, ids, n)
+        else:
+            if key not in out:
+                out[key] = np.zeros((n, *value.shape[1:]), dtype=value.dtype)
+            out[key][ids] = value
+        if "_" + key not in out:
             out["_" + key] = np.zeros(n, dtype=bool)
-        out[key][ids] = value
         out["_" + key][ids] = True
     return out
 
@@ -139,7 +152,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
         self._road_specs: list[tuple[str, Any, int] | None] = [None] * n  # (classes, lengths, seed)
         self.road_seeds = np.full(n, -1, dtype=np.int64)  # -1: a Road given in options
         self.speeds = np.full(n, cfg.speed)
-        self._checked: set[tuple[Any, float]] = {(DEFAULT_BAND, cfg.speed)}
+        self._checked: set[tuple[Any, Any]] = {(DEFAULT_BAND, cfg.speed)}
         self._pending = np.zeros(n, dtype=bool)  # NEXT_STEP: reset at the next step
         self._ones = np.ones(n, dtype=bool)
         self._ref: dict[tuple[int, float], NDArray[np.float64]] = {}
@@ -178,22 +191,27 @@ class HalfCarRoadVectorEnv(VectorEnv):
         """Draw roads for lanes ids, put them at rest: their observations (m, obs_dim) and
         reset infos (a row per lane, the single env's reset info keys)."""
         cfg = self.config
-        speed = opts.get("speed", cfg.speed)
+        speed = opts.get("speed", cfg.drive_speed)
         # The shared table only ever holds the fixed road at the default speed, so lanes
         # still driving it are never overwritten; any reset option gives the lanes their
         # own copies.
         shared = not cfg.vary_road and not opts
-        if self._batch is None or "road" in opts:
+        if self._batch is None or "road" in opts or cfg.road_objects:
             self._load_roads(ids, opts, speed, shared)
         else:
             self._load_iso_roads(ids, opts, speed, shared)
-        self.speeds[ids] = speed
-        info = {"road_seed": self.road_seeds[ids], "t": np.zeros(ids.size)}
+        self.speeds[ids] = top_speed(speed)
+        # after the roads, as a single env draws: the vehicle and sensor draws of each lane
+        draws = [draw_episode(self._rng(int(i)), cfg) for i in ids] if cfg.draws_episode else None
+        info: dict[str, Any] = {"road_seed": self.road_seeds[ids], "t": np.zeros(ids.size)}
+        if cfg.randomize:
+            assert draws is not None
+            info["params"] = {name: np.array([d.drawn[name] for d in draws]) for name, _, _ in cfg.randomize}
         if self._batch is None:
             return np.zeros((ids.size, 3), dtype=np.float32), info
-        S0 = equilibrium(np.array(cfg.passive_design), cfg.params, self._batch.road_start(ids))
+        obs, S0 = start_lanes(cfg, self._batch, ids, draws)
         info["state"] = np.ascontiguousarray(S0[:10].T)
-        return self._batch.reset(ids, S0), info
+        return obs, info
 
     def _load_iso_roads(self, ids: NDArray[np.int64], opts: dict[str, Any], speed: float, shared: bool) -> None:
         """ISO roads by their seeds (drawn as a single env draws them), synthesised together
@@ -227,6 +245,11 @@ class HalfCarRoadVectorEnv(VectorEnv):
             self.road_seeds[i] = -1 if seed is None else seed
             self._roads[i] = road if keep or shared else None
             self._road_specs[i] = None
+
+    def _speed(self, i: int) -> float | SpeedProfile:
+        """Sub-env i's speed: the env's speed profile, or its episode's constant speed."""
+        profile = self.config.speed_profile
+        return float(self.speeds[i]) if profile is None else profile
 
     def _rng(self, i: int) -> np.random.Generator:
         rng = self._rngs[i]
@@ -299,8 +322,18 @@ class HalfCarRoadVectorEnv(VectorEnv):
             "actuator_power": out[L.OUT_MEAN_POWER],
             "damping": vec[:, L.VEC["damping"]],
             "t": out[L.OUT_T],
+            "cost": out[L.OUT_COST],
             "road_seed": self.road_seeds.copy(),
+            **dict(zip(("speed", "x"), self._wheel_motion(out[L.OUT_T]))),
         }
+
+    def _wheel_motion(self, t: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(speed, front-wheel position) of every sub-env at its time t."""
+        profile = self.config.speed_profile
+        if profile is None:
+            return self.speeds.copy(), self.speeds * t
+        v, x = wheel_motion(profile, t)
+        return np.asarray(v), np.asarray(x)
 
     def _design_step(self, a: NDArray[np.float64]) -> tuple[NDArray[np.float32], NDArray[np.float64],
                                                             NDArray[np.bool_], NDArray[np.bool_], dict[str, Any]]:  # fmt: skip
@@ -331,9 +364,9 @@ class HalfCarRoadVectorEnv(VectorEnv):
         """(f, f of DEFAULT_DESIGN) per env: one evaluate_designs call per distinct (road, speed)."""
         f = np.empty((self.num_envs, 3))
         ref = np.empty((self.num_envs, 3))
-        groups: dict[tuple[int, float], list[int]] = {}
+        groups: dict[tuple[int, Any], list[int]] = {}
         for i, road in enumerate(self._roads):
-            groups.setdefault((id(road), float(self.speeds[i])), []).append(i)
+            groups.setdefault((id(road), self._speed(i)), []).append(i)
         for (_, speed), idx in groups.items():
             road = self._roads[idx[0]]
             assert road is not None
@@ -348,7 +381,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
     # -- misc ---------------------------------------------------------------------------------
     def evaluate(self, designs: ArrayLike) -> NDArray[np.float64]:
         """[f1, f2, f3] of designs (n, 6) [physical] on sub-env 0's road (one kernel call)."""
-        return evaluate_designs(designs, self._road(0), float(self.speeds[0]), self.config.dt, self.config.params)
+        return evaluate_designs(designs, self._road(0), self._speed(0), self.config.dt, self.config.params)
 
     def render(self) -> tuple[NDArray[np.uint8], ...] | None:
         if self.render_mode is None:
@@ -361,7 +394,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
         k = self._batch.sample_index()
         frames = []
         for i in range(self.num_envs):
-            frames.append(render_frame(states[i], self._road(i), float(self.speeds[i] * k[i] * self.config.dt),
+            frames.append(render_frame(states[i], self._road(i), float(wheel_motion(self._speed(i), k[i] * self.config.dt)[1]),
                                        self.config.params))  # fmt: skip
         return tuple(frames)
 

@@ -27,7 +27,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..model import equilibrium_state
 from ..params import VehicleParams
-from ..road import Road
+from ..road import Road, SpeedProfile
+from ..road.speed import top_speed
 from ..util.memory import check_memory
 from .interval import (
     ControlSettings,
@@ -35,12 +36,15 @@ from .interval import (
     interval_parallel,
     interval_serial,
     kernel_constants,
+    lane_physics,
     reset_lanes,
     set_coefficients,
+    set_physics,
 )
-from .layout import CONTROL_ROWS, LANE_K, LANE_NLEN, LANE_ROAD, LANES, N_LANE_INTS, N_OUT, N_STATE, N_VEC
+from .layout import CONTROL_ROWS, LANE_K, LANE_NLEN, LANE_ROAD, LANES, N_LANE_INTS, N_OUT, N_PHYS, N_STATE, N_VEC
 from .newmark import lane_coefficients, newmark_constants
 from .roads import road_layout, sample_iso_roads, sampling_plan
+from .sensors import perturb, preview_table
 
 __all__ = ["LaneBatch", "StepResult", "equilibrium", "passive_coefficients"]
 
@@ -63,6 +67,12 @@ class BatchSettings(ControlSettings, Protocol):
     def actuator_delay(self) -> int: ...  # [control steps]
     @property
     def obs_dim(self) -> int: ...
+    @property
+    def n_preview(self) -> int: ...
+    @property
+    def sensor_noise(self) -> float: ...  # std of the white observation noise [obs units]
+    @property
+    def observation_delay(self) -> int: ...  # [control steps]
     def reset_command(self) -> NDArray[np.float64]: ...  # (2,) actuator command before the first
 
 
@@ -100,16 +110,59 @@ class LaneBatch:
         self.shared = np.zeros((1, 4), dtype=np.float32)  # the road lanes may share
         self.own = np.zeros((0, 1, 4, LANES), dtype=np.float32)  # per-lane roads, lazily
         self._shared_src: tuple[object, ...] | None = None
+        # speed profiles: the sample each preview point is reached at, per sample (empty: constant speed)
+        self.ptab = np.zeros((0, max(1, int(settings.n_preview))))
+        self._ptab_src: tuple[SpeedProfile, float] | None = None
+        self._n_preview, self._preview_distance = int(settings.n_preview), float(settings.preview_distance)
+        # sensor noise and bias: a noise key (uint64) and a bias row per lane, drawn by the env at reset
+        self.noise = float(settings.sensor_noise)
+        self.noise_keys = np.zeros(self.n_lanes, dtype=np.uint64)
+        self.bias = np.zeros((self.n_lanes, self.obs_dim))
+        self._perturbed = False
+        # observation delay: the last delay + 1 observations of every lane (a ring, slot head % depth)
+        obs_depth = int(settings.observation_delay) + 1
+        self._obs_ring = np.zeros((self.n_lanes, obs_depth, self.obs_dim), dtype=np.float32) if obs_depth > 1 else None
         # running wall time [s] of the (serial, parallel) builds; None: always serial
         self._cost: list[float] | None = [0.0, 0.0] if self.n_lanes > self.PARALLEL_MIN_LANES else None
         self._calls = 0
         self._timed = [0, 0]
         self._recent: list[list[float]] = [[], []]
-        coef = passive_coefficients(np.array(settings.passive_design), settings.params, settings.dt)
+        self._design = np.array(settings.passive_design)
+        self._dt = float(settings.dt)
+        coef = passive_coefficients(self._design, settings.params, settings.dt)
         # Padding lanes of the last block are never stepped; they get the same
         # coefficients only so that every row of a block holds valid numbers.
         every = np.arange(n_blocks * LANES)
         set_coefficients(self.blocks, every, np.ascontiguousarray(np.repeat(coef[:, None], every.size, axis=1)))
+        phys = lane_physics(settings.params)
+        set_physics(self.blocks, every, np.ascontiguousarray(np.repeat(phys[:, None], every.size, axis=1)))
+
+    # ---- per-lane vehicles and sensors (the env's randomize, sensor_noise, sensor_bias)
+    def set_vehicles(self, lane_ids: ArrayLike, params: Sequence[VehicleParams]) -> None:
+        """Give each lane its own vehicle (kernel constants and passive K_hat^-1); read by
+        the kernel only when the settings' ``per_lane_physics`` is set."""
+        ids = np.ascontiguousarray(np.atleast_1d(np.asarray(lane_ids, dtype=np.int64)))
+        if len(params) != ids.size:
+            raise ValueError(f"need one VehicleParams per lane: {ids.size} lanes, {len(params)} params")
+        phys = np.empty((N_PHYS, ids.size))
+        coef = np.empty((passive_coefficients(self._design, params[0], self._dt).size, ids.size))
+        for m, p in enumerate(params):
+            phys[:, m] = lane_physics(p)
+            coef[:, m] = passive_coefficients(self._design, p, self._dt)
+        set_physics(self.blocks, ids, phys)
+        set_coefficients(self.blocks, ids, coef)
+
+    def set_sensors(self, lane_ids: ArrayLike, keys: ArrayLike, bias: ArrayLike) -> None:
+        """Noise keys (uint64 per lane) and biases ((m, obs_dim), obs units) of lanes, for
+        their next episodes."""
+        ids = np.atleast_1d(np.asarray(lane_ids, dtype=np.int64))
+        self.noise_keys[ids] = np.asarray(keys, dtype=np.uint64)
+        self.bias[ids] = bias
+        self._perturbed = self._perturbed or self.noise > 0.0 or bool(np.any(self.bias[ids]))
+
+    def set_preview_table(self, table: NDArray[np.float64]) -> None:
+        """(n, n_preview) sample positions of the preview points (speed profiles; see sensors.py)."""
+        self.ptab = np.ascontiguousarray(table, dtype=np.float64)
 
     # ---- roads
     @property
@@ -117,9 +170,9 @@ class LaneBatch:
         """Whether every lane has a road (reset may run)."""
         return bool((self.lanes[:, LANE_NLEN] > 0).all())
 
-    def load_road(self, lane_ids: ArrayLike, road: Road, speed: float, dt: float,
+    def load_road(self, lane_ids: ArrayLike, road: Road, speed: float | SpeedProfile, dt: float,
                   wheelbase: float, shared: bool = False) -> None:  # fmt: skip
-        """Give lanes ``lane_ids`` the road inputs of ``road`` at ``speed``.
+        """Give lanes ``lane_ids`` the road inputs of ``road`` at ``speed`` (or a speed profile).
 
         ``shared=True``: the lanes read the one shared table, (n, 4) float32, which is
         resampled only if (road, speed, dt, wheelbase) changed; the caller makes sure
@@ -131,7 +184,7 @@ class LaneBatch:
         ids = np.atleast_1d(np.asarray(lane_ids, dtype=np.int64))
         n = road.n_samples(speed, dt)
         if shared:
-            src = (road, float(speed), float(dt), float(wheelbase))
+            src = (road, speed if isinstance(speed, SpeedProfile) else float(speed), float(dt), float(wheelbase))
             cur = self._shared_src
             if cur is None or cur[0] is not road or cur[1:] != src[1:]:
                 road.sample_table(speed, dt, wheelbase, out=self._shared_capacity(n), dtype=np.float32)
@@ -142,7 +195,20 @@ class LaneBatch:
             for i in ids:
                 blk, d = divmod(int(i), LANES)
                 self.own[blk, :n, :, d] = samples
-        self._mark(ids, n, speed * dt, shared)
+        if isinstance(speed, SpeedProfile):
+            self._profile_preview(speed, n, dt)
+        self._mark(ids, n, top_speed(speed) * dt, shared)
+
+    def _profile_preview(self, profile: SpeedProfile, n: int, dt: float) -> None:
+        """The preview table of a speed profile (sensors.preview_table), for >= n samples.
+
+        One table serves every lane: lanes on a profile all drive the env's one profile.
+        """
+        if self._n_preview == 0 or (self._ptab_src == (profile, dt) and self.ptab.shape[0] >= n):
+            return
+        x_front = profile.distance(np.arange(n) * dt)
+        self.ptab = preview_table(x_front, self._preview_distance, self._n_preview)
+        self._ptab_src = (profile, dt)
 
     def load_iso_roads(self, lane_ids: ArrayLike, seeds: Sequence[int], classes: str, segment_length: Any,
                        speed: float, dt: float, wheelbase: float, shared: bool = False) -> None:  # fmt: skip
@@ -211,8 +277,12 @@ class LaneBatch:
         """
         ids = np.ascontiguousarray(np.atleast_1d(np.asarray(lane_ids, dtype=np.int64)))
         obs = np.empty((ids.size, self.obs_dim), dtype=np.float32)
-        reset_lanes(self.blocks, self.consts, self.shared, self.own, self.lanes, self.vdt, self.queue, ids,
-                      np.ascontiguousarray(S0, dtype=np.float64), self.cmd0, obs)  # fmt: skip
+        reset_lanes(self.blocks, self.consts, self.shared, self.own, self.lanes, self.vdt, self.ptab, self.queue,
+                    ids, np.ascontiguousarray(S0, dtype=np.float64), self.cmd0, obs)  # fmt: skip
+        if self._perturbed:
+            perturb(obs, self.lanes[ids, LANE_K], self.noise_keys[ids], self.bias[ids], self.noise)
+        if self._obs_ring is not None:  # until observations arrive, the delay line holds the first
+            self._obs_ring[ids] = obs[:, None, :]
         return obs
 
     def step(self, actions: NDArray[np.float64]) -> StepResult:
@@ -230,8 +300,8 @@ class LaneBatch:
         use_par = self._choose()
         fn = interval_parallel if use_par else interval_serial
         t0 = time.perf_counter()
-        bad = fn(self.blocks, self.consts, self.shared, self.own, self.lanes, self.vdt, actions, self.queue,
-                 self.head, obs, out, vec)  # fmt: skip
+        bad = fn(self.blocks, self.consts, self.shared, self.own, self.lanes, self.vdt, self.ptab, actions,
+                 self.queue, self.head, obs, out, vec)  # fmt: skip
         if bad >= 0:
             raise ValueError(f"action of env {bad} is not finite: {actions[bad]!r}; actions must be finite numbers in [-1, 1]")
         if self._cost is not None:
@@ -242,6 +312,12 @@ class LaneBatch:
                 recent.append(time.perf_counter() - t0)
                 del recent[:-3]
                 self._cost[j] = sorted(recent)[len(recent) // 2]  # median: one spike does not flip
+        if self._perturbed:
+            perturb(obs, self.lanes[:, LANE_K], self.noise_keys, self.bias, self.noise)
+        if self._obs_ring is not None:  # delay: hand out the observation of `delay` steps ago
+            depth = self._obs_ring.shape[1]
+            self._obs_ring[:, self.head % depth] = obs
+            obs = self._obs_ring[:, (self.head + 1) % depth].copy()
         self.head += 1
         return obs, out, vec
 

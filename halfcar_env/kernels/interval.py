@@ -67,9 +67,11 @@ from .layout import (
     C_LIMIT,
     C_LOAD_F,
     C_LOAD_R,
+    C_NL,
     C_NM,
     C_NPREV,
     C_NSUB,
+    C_PER_LANE,
     C_PREVIEW_INV,
     C_REWARD,
     C_SEMI,
@@ -83,10 +85,14 @@ from .layout import (
     N_ACC,
     N_CONST,
     N_KINV,
+    N_NL,
     N_NM,
+    N_PHYS,
     N_SENSORS,
     N_STATE,
     N_VEH,
+    NL_ON,
+    OUT_COST,
     OUT_EPISODE_HITS,
     OUT_EPISODE_LIFTOFFS,
     OUT_HITS,
@@ -100,6 +106,8 @@ from .layout import (
     OUT_T,
     OUT_TERMINATED,
     OUT_TRUNCATED,
+    PHYS_KT,
+    PHYS_NL,
     REWARD_TERMS,
     ROW_ACC,
     ROW_ACT,
@@ -109,6 +117,7 @@ from .layout import (
     ROW_EPISODE,
     ROW_K0,
     ROW_KINV,
+    ROW_PHYS,
     ROW_ROAD,
     ROW_X,
     V_F,
@@ -124,10 +133,20 @@ from .layout import (
     X_S,
     X_T,
 )
-from .newmark import CONTROL_FASTMATH, _lane_step, newmark_constants, vehicle_constants
+from .newmark import (
+    CONTROL_FASTMATH,
+    _lane_step,
+    _lane_step_nl,
+    newmark_constants,
+    nonlinear_constants,
+    vehicle_constants,
+)
 from .sensors import observe
 
-__all__ = ["ControlSettings", "kernel_constants"]
+__all__ = ["ControlSettings", "kernel_constants", "lane_physics"]
+
+# The kernels unpack the vehicle constants and the nonlinear elements as 10-tuples.
+assert N_VEH == 10 and N_NL == 10, "layout changed: update _tuple10's users"
 
 
 class ControlSettings(Protocol):
@@ -167,6 +186,8 @@ class ControlSettings(Protocol):
     def sensor_scales(self) -> Sequence[float]: ...  # one per layout.SENSOR_NAMES
     @property
     def preview_scale(self) -> float: ...
+    @property
+    def per_lane_physics(self) -> bool: ...  # lanes carry their own VehicleParams (set_physics)
 
 
 def kernel_constants(cfg: ControlSettings) -> NDArray[np.float64]:
@@ -196,7 +217,16 @@ def kernel_constants(cfg: ControlSettings) -> NDArray[np.float64]:
     for j, (w, s) in enumerate(zip(cfg.reward_weights, scales, strict=True)):
         c[C_REWARD + j] = w / (s * s)
     c[C_SENSOR_INV:C_SENSOR_INV + N_SENSORS] = [1.0 / s for s in cfg.sensor_scales]
+    c[C_NL:C_NL + N_NL] = nonlinear_constants(p)
+    c[C_PER_LANE] = 1.0 if cfg.per_lane_physics else 0.0
     return c
+
+
+def lane_physics(params: VehicleParams) -> NDArray[np.float64]:
+    """A lane's physics rows (layout.N_PHYS,): vehicle constants, k_t and static loads, and
+    the nonlinear elements, for :func:`set_physics` (the env's ``randomize``)."""
+    return np.concatenate([vehicle_constants(params), [params.k_tf, params.k_tr, *params.static_wheel_loads],
+                           nonlinear_constants(params)])  # fmt: skip
 
 
 # ------------------------------------------------------------------ compiled lane parts
@@ -287,45 +317,96 @@ def _gather_road(B, blk, lo, nv, sh, ow, cap, lanes, s, sync, mode0, k0, last0):
 
 
 @nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
-def _semi_active_substep(B, nv, s, veh, nm, kt, eta, lim):  # pragma: no cover - compiled
-    """One substep of the lanes with controlled dampers (the damper forces are u)."""
+def _road_forcing(B, d, veh, kt):  # pragma: no cover - compiled
+    """Tire forcing k_t z_R + c_t dz_R/dt of lane d, front and rear, eq. (13)."""
     W = LANES
-    a, b, c_tf, c_tr, a1 = veh[7], veh[8], veh[5], veh[6], nm[1]
-    k_tf, k_tr = kt[0], kt[1]
-    for d in range(nv):
+    f = kt[0] * B[ROW_ROAD * W + d] + veh[5] * B[(ROW_ROAD + 1) * W + d]
+    r = kt[1] * B[(ROW_ROAD + 2) * W + d] + veh[6] * B[(ROW_ROAD + 3) * W + d]
+    return f, r
+
+
+@nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
+def _semi_active_substep(B, d0, d1, s, veh, nm, kt, nl, eta, lim):  # pragma: no cover - compiled
+    """One substep of lanes d0:d1 with controlled dampers (the damper forces are u).
+
+    The controlled dampers are the commanded linear coefficients: the damper asymmetry
+    of the nonlinear car does not apply to them (its bump stops, progressive springs
+    and tire lift-off do).
+    """
+    W = LANES
+    a, b, a1 = veh[7], veh[8], nm[1]
+    for d in range(d0, d1):
         cf, cr = lag_step(B, d, eta)
         B[(ROW_DAMP + 1) * W + d] = cf
         B[(ROW_DAMP + 2) * W + d] = cr
     if s == 0 or eta > 0.0:  # the damping changed: new K_hat^-1
-        for d in range(nv):
+        for d in range(d0, d1):
             woodbury(B, d, a, b, a1)
-    for d in range(nv):
-        F_tf = k_tf * B[ROW_ROAD * W + d] + c_tf * B[(ROW_ROAD + 1) * W + d]  # eq. (13)
-        F_tr = k_tr * B[(ROW_ROAD + 2) * W + d] + c_tr * B[(ROW_ROAD + 3) * W + d]
-        _lane_step(B, d, veh, nm, 0.0, 0.0, F_tf, F_tr)
-        u_f, u_r = damper_forces(B, d, B[(ROW_DAMP + 1) * W + d], B[(ROW_DAMP + 2) * W + d], a, b)
-        _accumulate(B, d, veh, kt, u_f, u_r, lim)
+    if nl[NL_ON] > 0.0:
+        for d in range(d0, d1):
+            F_tf, F_tr = _road_forcing(B, d, veh, kt)
+            _lane_step_nl(B, d, veh, nm, nl, 0.0, 0.0, F_tf, F_tr, F_tf, F_tr, 0.0)
+            u_f, u_r = damper_forces(B, d, B[(ROW_DAMP + 1) * W + d], B[(ROW_DAMP + 2) * W + d], a, b)
+            _accumulate(B, d, veh, kt, u_f, u_r, lim)
+    else:
+        for d in range(d0, d1):
+            F_tf, F_tr = _road_forcing(B, d, veh, kt)
+            _lane_step(B, d, veh, nm, 0.0, 0.0, F_tf, F_tr)
+            u_f, u_r = damper_forces(B, d, B[(ROW_DAMP + 1) * W + d], B[(ROW_DAMP + 2) * W + d], a, b)
+            _accumulate(B, d, veh, kt, u_f, u_r, lim)
 
 
 @nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
-def _active_substep(B, nv, veh, nm, kt, eta, lim):  # pragma: no cover - compiled
-    """One substep of the lanes with force actuators."""
+def _active_substep(B, d0, d1, veh, nm, kt, nl, eta, lim):  # pragma: no cover - compiled
+    """One substep of lanes d0:d1 with force actuators.
+
+    u_f e_front + u_r e_rear (model.py) plus the road forcing of eq. (13); the
+    linear and the nonlinear step are two loops, not a branch per lane, so the
+    linear one stays a plain vectorisable loop.
+    """
+    a, b = veh[7], veh[8]
+    if nl[NL_ON] > 0.0:
+        for d in range(d0, d1):
+            u_f, u_r = lag_step(B, d, eta)
+            F_tf, F_tr = _road_forcing(B, d, veh, kt)
+            _lane_step_nl(B, d, veh, nm, nl, u_f + u_r, b * u_r - a * u_f, F_tf - u_f, F_tr - u_r, F_tf, F_tr, 1.0)
+            _accumulate(B, d, veh, kt, u_f, u_r, lim)
+    else:
+        for d in range(d0, d1):
+            u_f, u_r = lag_step(B, d, eta)
+            F_tf, F_tr = _road_forcing(B, d, veh, kt)
+            _lane_step(B, d, veh, nm, u_f + u_r, b * u_r - a * u_f, F_tf - u_f, F_tr - u_r)
+            _accumulate(B, d, veh, kt, u_f, u_r, lim)
+
+
+@nb.njit(inline="always")
+def _tuple10(x, o, stride):  # pragma: no cover - compiled
+    """(x[o], x[o + stride], ..., x[o + 9 stride]) as a tuple (the kernels' constant packs)."""
+    return (x[o], x[o + stride], x[o + 2 * stride], x[o + 3 * stride], x[o + 4 * stride], x[o + 5 * stride],
+            x[o + 6 * stride], x[o + 7 * stride], x[o + 8 * stride], x[o + 9 * stride])  # fmt: skip
+
+
+@nb.njit(inline="always")
+def _lane_constants(B, d):  # pragma: no cover - compiled
+    """(veh, kt, nl) of lane d from its physics rows (ROW_PHYS; layout order)."""
     W = LANES
-    a, b, c_tf, c_tr = veh[7], veh[8], veh[5], veh[6]
-    k_tf, k_tr = kt[0], kt[1]
-    for d in range(nv):
-        u_f, u_r = lag_step(B, d, eta)
-        # u_f e_front + u_r e_rear (model.py) plus the road forcing of eq. (13)
-        F_s = u_f + u_r
-        F_th = b * u_r - a * u_f
-        F_tf = k_tf * B[ROW_ROAD * W + d] + c_tf * B[(ROW_ROAD + 1) * W + d] - u_f
-        F_tr = k_tr * B[(ROW_ROAD + 2) * W + d] + c_tr * B[(ROW_ROAD + 3) * W + d] - u_r
-        _lane_step(B, d, veh, nm, F_s, F_th, F_tf, F_tr)
-        _accumulate(B, d, veh, kt, u_f, u_r, lim)
+    o = ROW_PHYS * W + d
+    veh = _tuple10(B, o, W)
+    k = o + PHYS_KT * W
+    kt = (B[k], B[k + W], B[k + 2 * W], B[k + 3 * W])
+    return veh, kt, _tuple10(B, o + PHYS_NL * W, W)
 
 
 @nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
-def _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, obs, out, vec):  # pragma: no cover
+def _substep(B, d0, d1, s, semi, veh, nm, kt, nl, eta, lim):  # pragma: no cover - compiled
+    if semi:
+        _semi_active_substep(B, d0, d1, s, veh, nm, kt, nl, eta, lim)
+    else:
+        _active_substep(B, d0, d1, veh, nm, kt, nl, eta, lim)
+
+
+@nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
+def _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, out, vec):  # pragma: no cover
     """Interval means, rewards, counters, per-lane vectors and observations of a block."""
     W = LANES
     n_sub = int(c[C_NSUB])
@@ -357,6 +438,7 @@ def _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, obs, out, vec):  
         out[OUT_HITS, i], out[OUT_LIFTOFFS, i] = hits, lifts
         out[OUT_EPISODE_HITS, i] = B[ROW_EPISODE * W + d]
         out[OUT_EPISODE_LIFTOFFS, i] = B[(ROW_EPISODE + 1) * W + d]
+        out[OUT_COST, i] = (hits + lifts) * c[C_DT]
         out[OUT_T, i] = k * c[C_DT]
         out[OUT_TRUNCATED, i] = 1.0 if k + n_sub > n_len - 1 else 0.0
         out[OUT_TERMINATED, i] = 1.0 if (c[C_TERM] > 0.0 and hits + lifts > 0.0) else 0.0
@@ -372,35 +454,60 @@ def _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, obs, out, vec):  
             vec[i, VEC_DAMPING + 1] = B[(ROW_DAMP + 2) * W + d]
         for j in range(10):
             vec[i, VEC_STATE + j] = B[(ROW_X + j) * W + d]
-        observe(B, blk, d, c, shared, own, lanes[i, LANE_ROAD], k, n_len, vdt[i], obs, i)
+        observe(B, blk, d, c, shared, own, lanes[i, LANE_ROAD], k, n_len, vdt[i], ptab, obs, i)
 
 
-@nb.njit(fastmath=CONTROL_FASTMATH)
-def _block(B, blk, c, shared, own, lanes, vdt, actions, queue, slot_w, slot_r, obs, out, vec):  # pragma: no cover
-    """One lane block through one control interval (the body of the prange)."""
+@nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
+def _begin(B, blk, c, lanes, actions, queue, slot_w, slot_r):  # pragma: no cover - compiled
+    """Start a block's interval: push the commands, clear the sums; (lanes in the block, semi)."""
     W = LANES
     lo = blk * W
     nv = min(W, lanes.shape[0] - lo)
-    veh = (c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9])
-    nm = (c[10], c[11], c[12], c[13], c[14], c[15], c[16], c[17])
-    kt = (c[C_KTF], c[C_KTR], c[C_LOAD_F], c[C_LOAD_R])
     semi = c[C_SEMI] > 0.0
-    eta, lim = c[C_ETA], c[C_LIMIT]
     push_commands(B, lo, nv, actions, queue, slot_w, slot_r, semi, c[C_FMAX], c[C_CMIN], c[C_CMAX])
     for r in range(ROW_ACC, ROW_ACC + N_ACC):
         for d in range(nv):
             B[r * W + d] = 0.0
-    sh = shared.reshape(-1)
-    ow = own.reshape(-1)
-    cap = own.shape[1]
+    return nv, semi
+
+
+@nb.njit(fastmath=CONTROL_FASTMATH)
+def _block(B, blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slot_r, obs, out, vec):  # pragma: no cover
+    """One lane block through one control interval (the body of the prange): the lanes
+    step together with the constants of ``c``."""
+    nv, semi = _begin(B, blk, c, lanes, actions, queue, slot_w, slot_r)
+    veh = _tuple10(c, C_VEH, 1)
+    nm = (c[C_NM], c[C_NM + 1], c[C_NM + 2], c[C_NM + 3], c[C_NM + 4], c[C_NM + 5], c[C_NM + 6], c[C_NM + 7])
+    kt = (c[C_KTF], c[C_KTR], c[C_LOAD_F], c[C_LOAD_R])
+    nl = _tuple10(c, C_NL, 1)
+    eta, lim = c[C_ETA], c[C_LIMIT]
+    lo = blk * LANES
+    sh, ow, cap = shared.reshape(-1), own.reshape(-1), own.shape[1]
     sync, mode0, k0, last0 = _in_step(lanes, lo, nv)
     for s in range(int(c[C_NSUB])):
         _gather_road(B, blk, lo, nv, sh, ow, cap, lanes, s, sync, mode0, k0, last0)
-        if semi:
-            _semi_active_substep(B, nv, s, veh, nm, kt, eta, lim)
-        else:
-            _active_substep(B, nv, veh, nm, kt, eta, lim)
-    _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, obs, out, vec)
+        _substep(B, 0, nv, s, semi, veh, nm, kt, nl, eta, lim)
+    _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, out, vec)
+
+
+@nb.njit(fastmath=CONTROL_FASTMATH)
+def _block_per_lane(B, blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slot_r, obs, out,
+                    vec):  # pragma: no cover - compiled
+    """:func:`_block` with per-lane physics (``randomize``): each lane steps with its own
+    constants (ROW_PHYS), one lane at a time. A separate function, so the shared-constant
+    block above keeps its code (a branch between the two cost it ~5 %)."""
+    nv, semi = _begin(B, blk, c, lanes, actions, queue, slot_w, slot_r)
+    nm = (c[C_NM], c[C_NM + 1], c[C_NM + 2], c[C_NM + 3], c[C_NM + 4], c[C_NM + 5], c[C_NM + 6], c[C_NM + 7])
+    eta, lim = c[C_ETA], c[C_LIMIT]
+    lo = blk * LANES
+    sh, ow, cap = shared.reshape(-1), own.reshape(-1), own.shape[1]
+    sync, mode0, k0, last0 = _in_step(lanes, lo, nv)
+    for s in range(int(c[C_NSUB])):
+        _gather_road(B, blk, lo, nv, sh, ow, cap, lanes, s, sync, mode0, k0, last0)
+        for d in range(nv):
+            veh, kt, nl = _lane_constants(B, d)
+            _substep(B, d, d + 1, s, semi, veh, nm, kt, nl, eta, lim)
+    _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, out, vec)
 
 
 @nb.njit(inline="always")
@@ -421,30 +528,40 @@ def _slots(actions, queue, head):  # pragma: no cover - compiled
 
 
 @cached_njit(parallel=True)
-def interval_parallel(Bs, c, shared, own, lanes, vdt, actions, queue, head, obs, out, vec):  # pragma: no cover
+def interval_parallel(Bs, c, shared, own, lanes, vdt, ptab, actions, queue, head, obs, out, vec):  # pragma: no cover
     """Every lane block through one control interval (prange over blocks); -1 or a bad lane."""
     bad, slot_w, slot_r = _slots(actions, queue, head)
     if bad >= 0:
         return bad
-    for blk in nb.prange(Bs.shape[0]):
-        _block(Bs[blk], blk, c, shared, own, lanes, vdt, actions, queue, slot_w, slot_r, obs, out, vec)
+    if c[C_PER_LANE] > 0.0:
+        for blk in nb.prange(Bs.shape[0]):
+            _block_per_lane(Bs[blk], blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slot_r, obs,
+                            out, vec)  # fmt: skip
+    else:
+        for blk in nb.prange(Bs.shape[0]):
+            _block(Bs[blk], blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slot_r, obs, out, vec)
     return -1
 
 
 @cached_njit()
-def interval_serial(Bs, c, shared, own, lanes, vdt, actions, queue, head, obs, out, vec):  # pragma: no cover
+def interval_serial(Bs, c, shared, own, lanes, vdt, ptab, actions, queue, head, obs, out, vec):  # pragma: no cover
     """:func:`interval_parallel` on one thread (small batches; the same bits). A separate
     function, not a second build of one: Numba's cache index would not tell the two apart."""
     bad, slot_w, slot_r = _slots(actions, queue, head)
     if bad >= 0:
         return bad
+    per_lane = c[C_PER_LANE] > 0.0
     for blk in range(Bs.shape[0]):
-        _block(Bs[blk], blk, c, shared, own, lanes, vdt, actions, queue, slot_w, slot_r, obs, out, vec)
+        if per_lane:
+            _block_per_lane(Bs[blk], blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slot_r, obs,
+                            out, vec)  # fmt: skip
+        else:
+            _block(Bs[blk], blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slot_r, obs, out, vec)
     return -1
 
 
 @cached_njit()
-def reset_lanes(Bs, c, shared, own, lanes, vdt, queue, idx, S0, cmd0, obs):  # pragma: no cover
+def reset_lanes(Bs, c, shared, own, lanes, vdt, ptab, queue, idx, S0, cmd0, obs):  # pragma: no cover
     """Put lanes idx at rest (state S0[:, m]) at sample 0 of their road; observe them."""
     W = LANES
     semi = c[C_SEMI] > 0.0
@@ -474,7 +591,7 @@ def reset_lanes(Bs, c, shared, own, lanes, vdt, queue, idx, S0, cmd0, obs):  # p
         B[ROW_EPISODE * W + d] = 0.0
         B[(ROW_EPISODE + 1) * W + d] = 0.0
         lanes[i, LANE_K] = 0
-        observe(B, blk, d, c, shared, own, mode, 0, lanes[i, LANE_NLEN], vdt[i], obs, m)
+        observe(B, blk, d, c, shared, own, mode, 0, lanes[i, LANE_NLEN], vdt[i], ptab, obs, m)
 
 
 @cached_njit()
@@ -492,6 +609,18 @@ def set_coefficients(Bs, idx, coef):  # pragma: no cover - compiled
             B[(ROW_DAMP + r) * W + d] = coef[N_KINV + r, m]
         B[ROW_C0 * W + d] = coef[N_KINV + 1, m]
         B[(ROW_C0 + 1) * W + d] = coef[N_KINV + 2, m]
+
+
+@cached_njit()
+def set_physics(Bs, idx, phys):  # pragma: no cover - compiled
+    """Physics rows of lanes idx (phys (N_PHYS, m), :func:`lane_physics` per lane)."""
+    W = LANES
+    for m in range(idx.shape[0]):
+        i = idx[m]
+        B = Bs[i // W]
+        d = i % W
+        for r in range(N_PHYS):
+            B[(ROW_PHYS + r) * W + d] = phys[r, m]
 
 
 @cached_njit()

@@ -70,6 +70,16 @@ NL_KBS: Final[int] = NL_NAMES.index("bump_stiffness")
 NL_RATIO: Final[int] = NL_NAMES.index("rebound_ratio")
 NL_K3: Final[int] = NL_NAMES.index("k3")
 
+# A lane's physics constants, the order of the per-lane rows (ROW_PHYS) and of the
+# constant vector's C_VEH / C_KTF.. / C_NL parts.
+N_VEH: Final[int] = 10  # newmark.vehicle_constants: m_c m_s I_s m_tf m_tr c_tf c_tr a b r
+N_KT: Final[int] = 4  # k_tf, k_tr, static load front, rear
+N_NL: Final[int] = len(NL_NAMES)
+N_PHYS: Final[int] = N_VEH + N_KT + N_NL  # a lane's physics rows (ROW_PHYS)
+PHYS_VEH: Final[int] = 0
+PHYS_KT: Final[int] = N_VEH
+PHYS_NL: Final[int] = N_VEH + N_KT
+
 # ------------------------------------------------------------------ control block rows
 # The control driver's block: the Newmark rows above, then these (kernels/interval.py).
 ROW_CMD: Final[int] = POPULATION_ROWS  # 2: delayed command of this interval ([N] or [N s/m])
@@ -88,7 +98,10 @@ ACC_EFFORT: Final[int] = ACC_NAMES.index("effort")
 ACC_HITS: Final[int] = ACC_NAMES.index("hits")
 ACC_LIFTOFFS: Final[int] = ACC_NAMES.index("liftoffs")
 ROW_EPISODE: Final[int] = ROW_ACC + N_ACC  # 2: episode counts (travel-limit hits, lift-offs)
-CONTROL_ROWS: Final[int] = ROW_EPISODE + 2
+# A lane's own vehicle constants (env option ``randomize``; read only when C_PER_LANE is
+# set): the vehicle_constants (N_VEH), then k_tf, k_tr, static loads (N_KT), then NL_NAMES.
+ROW_PHYS: Final[int] = ROW_EPISODE + 2
+CONTROL_ROWS: Final[int] = ROW_PHYS + N_PHYS
 
 # Columns of a lane's integer bookkeeping row.
 LANE_ROAD: Final[int] = 0  # 0: the shared road table, 1: the lane's own
@@ -98,7 +111,6 @@ N_LANE_INTS: Final[int] = 3
 
 # ------------------------------------------------------------------ constant vector
 # The float64 vector the control kernels read once per call (interval.kernel_constants).
-N_VEH: Final[int] = 10  # newmark.vehicle_constants: m_c m_s I_s m_tf m_tr c_tf c_tr a b r
 N_NM: Final[int] = 8  # Newmark's a0..a7
 #: Sensor entries of ``observation="sensors"``, in the order the kernel writes them.
 SENSOR_NAMES: Final[tuple[str, ...]] = (
@@ -119,7 +131,7 @@ REWARD_TERMS: Final[tuple[str, ...]] = ("seat_acc", "tire_front", "tire_rear", "
 CONST_NAMES: Final[tuple[str, ...]] = (
     "k_tf", "k_tr", "load_front", "load_rear", "n_sub", "semi_active", "lag_eta", "max_force",
     "c_min", "c_max", "travel_limit", "full_state", "n_preview", "preview_distance",
-    "terminate", "dt", "preview_inv_scale",
+    "terminate", "dt", "preview_inv_scale", "per_lane_physics",
 )  # fmt: skip
 C_VEH: Final[int] = 0
 C_NM: Final[int] = C_VEH + N_VEH
@@ -141,11 +153,14 @@ C_DPREV: Final[int] = _C0 + CONST_NAMES.index("preview_distance")
 C_TERM: Final[int] = _C0 + CONST_NAMES.index("terminate")
 C_DT: Final[int] = _C0 + CONST_NAMES.index("dt")
 C_PREVIEW_INV: Final[int] = _C0 + CONST_NAMES.index("preview_inv_scale")
+C_PER_LANE: Final[int] = _C0 + CONST_NAMES.index("per_lane_physics")  # 1.0: read ROW_PHYS per lane
 #: 4 entries: reward weight / normaliser^2 of each of REWARD_TERMS.
 C_REWARD: Final[int] = _C0 + len(CONST_NAMES)
 #: N_SENSORS entries: 1 / scale of each sensor (the observation is value / scale).
 C_SENSOR_INV: Final[int] = C_REWARD + len(REWARD_TERMS)
-N_CONST: Final[int] = C_SENSOR_INV + N_SENSORS
+#: N_NL entries: the nonlinear elements (newmark.nonlinear_constants; NL_ON 0: the linear step).
+C_NL: Final[int] = C_SENSOR_INV + N_SENSORS
+N_CONST: Final[int] = C_NL + N_NL
 
 #: Observations are clipped to +-OBS_BOUND (a finite Box; reached only by a runaway).
 OBS_BOUND: Final[float] = 1.0e3
@@ -161,6 +176,7 @@ OUT_NAMES: Final[tuple[str, ...]] = (
     "hits",  # travel-limit hits in this interval (samples x suspensions)
     "liftoffs",  # tire lift-offs in this interval (samples x tires)
     "episode_hits", "episode_liftoffs",
+    "cost",  # [s] (hits + liftoffs) dt: time over the travel limit or off the road (Safety-Gymnasium cost)
     "t",  # [s] time at the end of the interval
     "truncated",  # 1.0: fewer than n_sub road samples remain
     "terminated",  # 1.0: terminate_on_limit and a hit or lift-off this interval
@@ -178,6 +194,7 @@ OUT_HITS: Final[int] = OUT_NAMES.index("hits")
 OUT_LIFTOFFS: Final[int] = OUT_NAMES.index("liftoffs")
 OUT_EPISODE_HITS: Final[int] = OUT_NAMES.index("episode_hits")
 OUT_EPISODE_LIFTOFFS: Final[int] = OUT_NAMES.index("episode_liftoffs")
+OUT_COST: Final[int] = OUT_NAMES.index("cost")
 OUT_T: Final[int] = OUT_NAMES.index("t")
 OUT_TRUNCATED: Final[int] = OUT_NAMES.index("truncated")
 OUT_TERMINATED: Final[int] = OUT_NAMES.index("terminated")

@@ -44,6 +44,9 @@ from .layout import (
     A_S,
     A_T,
     KINV_PACKING,
+    LANES,
+    N_COEF,
+    N_STATE,
     NL_K3,
     NL_KBS,
     NL_KTF,
@@ -55,9 +58,6 @@ from .layout import (
     NL_ON,
     NL_RATIO,
     NL_TRAVEL,
-    LANES,
-    N_COEF,
-    N_STATE,
     POPULATION_ROWS,
     ROW_DAMP,
     ROW_KINV,
@@ -202,42 +202,27 @@ def _element_force(delta, rate, c, nl):  # pragma: no cover - compiled
     below ``-travel`` (rebound stop as stiff as the compression stop); the progressive
     spring ``k3 delta^3``; the asymmetric damper ``(ratio - 1) c rate`` in rebound
     (extension rate > 0), so rebound damps ``ratio`` times as hard as compression.
+    Branch free (min/max), so the lane loop still vectorises.
     """
     travel, k_bs, ratio, k3 = nl[NL_TRAVEL], nl[NL_KBS], nl[NL_RATIO], nl[NL_K3]
-    f = k3 * delta * delta * delta
-    if delta > travel:
-        f += k_bs * (delta - travel)
-    elif delta < -travel:
-        f += k_bs * (delta + travel)
-    if rate > 0.0:
-        f += (ratio - 1.0) * c * rate
-    return f
+    stop = max(delta - travel, 0.0) + min(delta + travel, 0.0)
+    return k3 * delta * delta * delta + k_bs * stop + (ratio - 1.0) * c * max(rate, 0.0)
 
 
 @nb.njit(inline="always")
-def _nonlinear_forces(veh, nl, c_f, c_r, x_s, x_t, x_f, x_r, v_s, v_t, v_f, v_r, road_f, road_r):  # pragma: no cover
-    """Generalised forces (s, theta, tf, tr) the nonlinear elements add to the linear model.
+def _nonlinear_forces(nl, a, b, c_f, c_r, d_f, rho_f, d_r, rho_r, contact_f, contact_r):  # pragma: no cover
+    """Generalised forces (s, theta, tf, tr) the nonlinear elements add to the linear model,
+    from the suspension extensions ``d_*``, their rates ``rho_*`` and the linear tires'
+    total contact forces ``contact_*`` (static load + k_t (z_R - z_t) + c_t (dz_R - dz_t)).
 
     A suspension element force f resisting its extension enters as ``-f e`` (model.py);
-    a tire that would pull (static load + ``k_t (z_R - z_t) + c_t (dz_R - dz_t)`` < 0)
-    gets back what the linear tire pulls, so its contact force is 0 (``road_*`` is the
-    road forcing ``k_t z_R + c_t dz_R`` of eq. 13).
+    a tire that would pull (contact < 0) gets back what the linear tire pulls, so its
+    contact force is 0.
     """
-    a, b, c_tf, c_tr = veh[7], veh[8], veh[5], veh[6]
-    f_f = _element_force(x_s - a * x_t - x_f, v_s - a * v_t - v_f, c_f, nl)
-    f_r = _element_force(x_s + b * x_t - x_r, v_s + b * v_t - v_r, c_r, nl)
-    F_s = -f_f - f_r
-    F_t = a * f_f - b * f_r
-    F_f = f_f
-    F_r = f_r
-    if nl[NL_LIFTOFF] > 0.0:
-        contact_f = nl[NL_LOAD_F] + road_f - nl[NL_KTF] * x_f - c_tf * v_f
-        contact_r = nl[NL_LOAD_R] + road_r - nl[NL_KTR] * x_r - c_tr * v_r
-        if contact_f < 0.0:
-            F_f -= contact_f
-        if contact_r < 0.0:
-            F_r -= contact_r
-    return F_s, F_t, F_f, F_r
+    f_f = _element_force(d_f, rho_f, c_f, nl)
+    f_r = _element_force(d_r, rho_r, c_r, nl)
+    lift = nl[NL_LIFTOFF]  # 0 or 1
+    return -f_f - f_r, a * f_f - b * f_r, f_f - lift * min(contact_f, 0.0), f_r - lift * min(contact_r, 0.0)
 
 
 @nb.njit(inline="always")
@@ -257,16 +242,33 @@ def _kinv_times(B, d, R_c, R_s, R_t, R_f, R_r):  # pragma: no cover - compiled
 
 
 @nb.njit(inline="always")
-def _lane_step_nl(B, d, veh, nm, nl, F_s, F_th, F_tf, F_tr, road_f, road_r, asym):  # pragma: no cover
-    """:func:`_lane_step` with the nonlinear elements: Newmark plus fixed-point corrections.
+def _kinv_times_body(B, d, R_s, R_t, R_f, R_r):  # pragma: no cover - compiled
+    """Rows s, theta, tf, tr of K_hat^-1 R for an R with no seat entry (the nonlinear forces)."""
+    W = LANES
+    K = ROW_KINV * W + d
+    k11, k12, k13, k14 = B[K + 5 * W], B[K + 6 * W], B[K + 7 * W], B[K + 8 * W]
+    k22, k23, k24 = B[K + 9 * W], B[K + 10 * W], B[K + 11 * W]
+    k33, k34, k44 = B[K + 12 * W], B[K + 13 * W], B[K + 14 * W]
+    return (k11 * R_s + k12 * R_t + k13 * R_f + k14 * R_r,
+            k12 * R_s + k22 * R_t + k23 * R_f + k24 * R_r,
+            k13 * R_s + k23 * R_t + k33 * R_f + k34 * R_r,
+            k14 * R_s + k24 * R_t + k34 * R_f + k44 * R_r)  # fmt: skip
 
-    Scheme: the nonlinear forces N(x, v) enter eq. (9) at t_{n+1} as extra generalised
-    forces, so x_{n+1} = K_hat^-1 (R_lin + N_{n+1}) = y_lin + K_hat^-1 N_{n+1}. N_{n+1}
-    is found by fixed-point iteration from the predictor N(x_n, v_n): two corrections
-    at the latest (x, v). The iteration contracts by ~K_hat^-1 dN/dx ~ k / (a0 m), about
-    1e-2 for the stiffest element here at dt = 1 ms, so two corrections leave ~1e-6 of N.
-    ``asym`` (0/1) applies the damper asymmetry (the passive dampers; a semi-active
-    damper is the commanded coefficient).
+
+@nb.njit(inline="always")
+def _lane_step_nl(B, d, veh, nm, nl, F_s, F_th, F_tf, F_tr, road_f, road_r, asym):  # pragma: no cover
+    """:func:`_lane_step` with the nonlinear elements: Newmark with a predictor-corrector
+    for the nonlinear forces.
+
+    The nonlinear forces N(x, v) enter eq. (9) at t_{n+1} as extra generalised forces,
+    so x_{n+1} = K_hat^-1 (R_lin + N_{n+1}) = y + K_hat^-1 N_{n+1}, y the linear step.
+    Predictor: N at (x_n, v_n); corrector: N at that estimate (with Newmark's velocity
+    of it), which gives x_{n+1}. One fixed-point pass contracts the predictor's O(dt)
+    force error by ~K_hat^-1 dN/dx = O(dt) (k dt^2 / 4m for a spring, c dt / 2m for a
+    damper), so the step keeps Newmark's second order: against a DOP853 reference on
+    a 10 cm bump with every element acting the error is 2.7e-3 of the peak at dt = 1
+    ms, 1.7e-4 at 0.25 ms (tests/test_scenarios.py). ``asym`` (0/1) applies the damper
+    asymmetry (the passive dampers; a semi-active damper is the commanded coefficient).
     """
     W = LANES
     m_c, m_s, I_s, m_tf, m_tr, c_tf, c_tr, a, b, r = veh
@@ -292,24 +294,36 @@ def _lane_step_nl(B, d, veh, nm, nl, F_s, F_th, F_tf, F_tr, road_f, road_r, asym
         m_tr * (a0 * x_r + a2 * v_r + a3 * w_r) - f_rear + c_tr * q_r + F_tr,
     )  # fmt: skip
     cf_nl, cr_nl = c_f * asym, c_r * asym
-    # predictor: the nonlinear forces at the start of the step
-    xs, xt, xf, xr, vs, vt, vf, vr = x_s, x_t, x_f, x_r, v_s, v_t, v_f, v_r
-    n_c = n_s = n_t = n_f = n_r = 0.0
-    z_c = z_s = z_t = z_f = z_r = 0.0
-    for _ in range(3):  # predictor + two corrections
-        N_s, N_t, N_f, N_r = _nonlinear_forces(veh, nl, cf_nl, cr_nl, xs, xt, xf, xr, vs, vt, vf, vr, road_f, road_r)
-        e_c, e_s, e_t, e_f, e_r = _kinv_times(B, d, 0.0, N_s, N_t, N_f, N_r)
-        z_c, z_s, z_t, z_f, z_r = y_c + e_c, y_s + e_s, y_t + e_t, y_f + e_f, y_r + e_r
-        n_c = a0 * (z_c - x_c) - a2 * v_c - a3 * w_c
-        n_s = a0 * (z_s - x_s) - a2 * v_s - a3 * w_s
-        n_t = a0 * (z_t - x_t) - a2 * v_t - a3 * w_t
-        n_f = a0 * (z_f - x_f) - a2 * v_f - a3 * w_f
-        n_r = a0 * (z_r - x_r) - a2 * v_r - a3 * w_r
-        xs, xt, xf, xr = z_s, z_t, z_f, z_r
-        vs, vt, vf, vr = v_s + a6 * w_s + a7 * n_s, v_t + a6 * w_t + a7 * n_t, v_f + a6 * w_f + a7 * n_f, v_r + a6 * w_r + a7 * n_r
+    k_tf, k_tr, load_f, load_r = nl[NL_KTF], nl[NL_KTR], nl[NL_LOAD_F], nl[NL_LOAD_R]
+    # predictor: the nonlinear forces at the start of the step (x_n, v_n)
+    N_s, N_t, N_f, N_r = _nonlinear_forces(
+        nl, a, b, cf_nl, cr_nl, x_s - a * x_t - x_f, v_s - a * v_t - v_f, x_s + b * x_t - x_r, v_s + b * v_t - v_r,
+        load_f + road_f - k_tf * x_f - c_tf * v_f, load_r + road_r - k_tr * x_r - c_tr * v_r)  # fmt: skip
+    e_s, e_t, e_f, e_r = _kinv_times_body(B, d, N_s, N_t, N_f, N_r)
+    z_s, z_t, z_f, z_r = y_s + e_s, y_t + e_t, y_f + e_f, y_r + e_r
+    # one correction at that estimate. Newmark's velocity is affine in the new
+    # displacement, dz/dt_{n+1} = a1 z + h with h = v + a6 w - a7 (a0 x + a2 v + a3 w)
+    # (a1 = a7 a0), so rates and tire velocities follow from z directly.
+    h_s = v_s + a6 * w_s - a7 * (a0 * x_s + a2 * v_s + a3 * w_s)
+    h_t = v_t + a6 * w_t - a7 * (a0 * x_t + a2 * v_t + a3 * w_t)
+    h_f = v_f + a6 * w_f - a7 * (a0 * x_f + a2 * v_f + a3 * w_f)
+    h_r = v_r + a6 * w_r - a7 * (a0 * x_r + a2 * v_r + a3 * w_r)
+    d_f = z_s - a * z_t - z_f
+    d_r = z_s + b * z_t - z_r
+    N_s, N_t, N_f, N_r = _nonlinear_forces(
+        nl, a, b, cf_nl, cr_nl, d_f, a1 * d_f + (h_s - a * h_t - h_f), d_r, a1 * d_r + (h_s + b * h_t - h_r),
+        load_f + road_f - k_tf * z_f - c_tf * (a1 * z_f + h_f), load_r + road_r - k_tr * z_r - c_tr * (a1 * z_r + h_r))  # fmt: skip
+    e_c, e_s, e_t, e_f, e_r = _kinv_times(B, d, 0.0, N_s, N_t, N_f, N_r)
+    z_c, z_s, z_t, z_f, z_r = y_c + e_c, y_s + e_s, y_t + e_t, y_f + e_f, y_r + e_r
+    n_c = a0 * (z_c - x_c) - a2 * v_c - a3 * w_c
+    n_s = a0 * (z_s - x_s) - a2 * v_s - a3 * w_s
+    n_t = a0 * (z_t - x_t) - a2 * v_t - a3 * w_t
+    n_f = a0 * (z_f - x_f) - a2 * v_f - a3 * w_f
+    n_r = a0 * (z_r - x_r) - a2 * v_r - a3 * w_r
     B[X_C * W + d], B[X_S * W + d], B[X_T * W + d], B[X_F * W + d], B[X_R * W + d] = z_c, z_s, z_t, z_f, z_r
     B[V_C * W + d] = v_c + a6 * w_c + a7 * n_c
-    B[V_S * W + d], B[V_T * W + d], B[V_F * W + d], B[V_R * W + d] = vs, vt, vf, vr
+    B[V_S * W + d], B[V_T * W + d] = v_s + a6 * w_s + a7 * n_s, v_t + a6 * w_t + a7 * n_t
+    B[V_F * W + d], B[V_R * W + d] = v_f + a6 * w_f + a7 * n_f, v_r + a6 * w_r + a7 * n_r
     B[A_C * W + d], B[A_S * W + d], B[A_T * W + d], B[A_F * W + d], B[A_R * W + d] = n_c, n_s, n_t, n_f, n_r
 
 

@@ -19,7 +19,10 @@ from __future__ import annotations
 import math
 
 import numba as nb
+import numpy as np
+from numpy.typing import NDArray
 
+from ..util.numba_cache import cached_njit
 from .layout import (
     A_C,
     A_F,
@@ -96,12 +99,15 @@ def write_obs(B, d, c, obs, i):  # pragma: no cover - compiled
 
 
 @nb.njit
-def write_preview(B, blk, d, c, shared, own, mode, k, n_len, vdt, obs, i, n0):  # pragma: no cover
+def write_preview(B, blk, d, c, shared, own, mode, k, n_len, vdt, ptab, obs, i, n0):  # pragma: no cover
     """Preview heights of lane (blk, d) at sample k into obs[i, n0:].
 
     Entry j (1-based) is the road height (j/P) preview_distance ahead of the front
     wheel minus the height under it, linearly interpolated between the sampled front
-    wheel heights (v dt apart) and held past the road's end.
+    wheel heights (v dt apart) and held past the road's end. Under a speed profile
+    the samples are not evenly spaced in distance: ``ptab[k, j-1]`` is then the
+    (fractional) sample at which the front wheel reaches that point (an empty
+    ``ptab``: constant speed, ``k + j step``).
     """
     W = LANES
     n_prev = int(c[C_NPREV])
@@ -109,8 +115,9 @@ def write_preview(B, blk, d, c, shared, own, mode, k, n_len, vdt, obs, i, n0):  
     z_now = B[ROW_ROAD * W + d]
     last = n_len - 1
     step = c[C_DPREV] / n_prev / vdt  # samples of v dt between preview points
+    n_tab = ptab.shape[0]
     for j in range(n_prev):
-        pos = k + step * (j + 1)
+        pos = ptab[min(k, n_tab - 1), j] if n_tab > 0 else k + step * (j + 1)
         i0 = int(math.floor(pos))
         if i0 >= last:
             z = _road_z(shared, own, mode, blk, d, last)
@@ -121,8 +128,66 @@ def write_preview(B, blk, d, c, shared, own, mode, k, n_len, vdt, obs, i, n0):  
 
 
 @nb.njit(inline="always")
-def observe(B, blk, d, c, shared, own, mode, k, n_len, vdt, obs, i):  # pragma: no cover - compiled
+def observe(B, blk, d, c, shared, own, mode, k, n_len, vdt, ptab, obs, i):  # pragma: no cover - compiled
     """The whole observation of lane (blk, d) into obs[i]."""
     n0 = write_obs(B, d, c, obs, i)
     if c[C_NPREV] > 0.0:
-        write_preview(B, blk, d, c, shared, own, mode, k, n_len, vdt, obs, i, n0)
+        write_preview(B, blk, d, c, shared, own, mode, k, n_len, vdt, ptab, obs, i, n0)
+
+
+# ------------------------------------------------------------------ sensor noise
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_MIX1 = np.uint64(0xBF58476D1CE4E5B9)
+_MIX2 = np.uint64(0x94D049BB133111EB)
+_TWO_M53 = 2.0**-53
+
+
+@nb.njit(inline="always")
+def _splitmix64(x):  # pragma: no cover - compiled
+    """SplitMix64's output function (Steele, Lea & Flood 2014): a bijective 64-bit mix."""
+    z = x + _GOLDEN
+    z = (z ^ (z >> np.uint64(30))) * _MIX1
+    z = (z ^ (z >> np.uint64(27))) * _MIX2
+    return z ^ (z >> np.uint64(31))
+
+
+@nb.njit(inline="always")
+def _normal(key, k, j):  # pragma: no cover - compiled
+    """A standard normal draw that depends only on (key, sample k, entry j): Box-Muller on
+    two counter-based uniforms, so a lane's noise is the same whichever batch it runs in."""
+    base = _splitmix64(key ^ _splitmix64(np.uint64(k) * np.uint64(4096) + np.uint64(j)))
+    h2 = _splitmix64(base)
+    u1 = (np.float64(base >> np.uint64(11)) + 0.5) * _TWO_M53  # (0, 1): log is finite
+    u2 = np.float64(h2 >> np.uint64(11)) * _TWO_M53
+    return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+
+
+@cached_njit()
+def perturb(obs, ks, keys, bias, noise):  # pragma: no cover - compiled
+    """Add sensor bias and white Gaussian noise to observations, in place.
+
+    Row m of ``obs`` belongs to a lane at sample ``ks[m]`` with noise key ``keys[m]``
+    (uint64, drawn at reset) and bias ``bias[m]`` (obs units, held over the episode);
+    entry j gets ``bias[m, j] + noise * N(0, 1)`` (obs units, i.e. relative to the
+    entry's scale), then the +-OBS_BOUND clip again.
+    """
+    for m in range(obs.shape[0]):
+        for j in range(obs.shape[1]):
+            x = obs[m, j] + bias[m, j]
+            if noise > 0.0:
+                x += noise * _normal(keys[m], ks[m], j)
+            obs[m, j] = _clip_obs(x)
+
+
+def preview_table(x_front: NDArray[np.float64], distance: float, points: int) -> NDArray[np.float64]:
+    """(n, points): the fractional sample at which the front wheel, at sample k at
+    ``x_front[k]``, reaches each preview point ``x_front[k] + distance j / points``.
+
+    For speed profiles (kernels/sensors.py ``write_preview``); past the last sample the
+    index is ``n`` (the kernel holds the road's end height there).
+    """
+    n = x_front.size
+    ahead = x_front[:, None] + distance * np.arange(1, points + 1) / points
+    pos = np.interp(ahead, x_front, np.arange(n, dtype=np.float64), right=math.inf)
+    return np.ascontiguousarray(np.minimum(pos, float(n)))

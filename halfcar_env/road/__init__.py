@@ -4,6 +4,7 @@
 * :mod:`.profile` -- :class:`Road` (Hermite curve, composite and measured roads),
   :class:`RoadInputs` (the time-domain wheel inputs of eq. 20)
 * :mod:`.csv` -- measured profiles as ``distance [m],height [m]`` files
+* :mod:`.speed` -- :class:`SpeedProfile`, a piecewise linear speed v(t) and its distance
 """
 
 from __future__ import annotations
@@ -20,8 +21,9 @@ from .iso8608 import (
     temporal_psd,
 )
 from .profile import Road, RoadInputs
+from .speed import SpeedProfile
 
 __all__ = [
-    "DEFAULT_BAND", "ISO8608_LIMITS", "N0", "ROAD_CLASSES", "WAVINESS", "Road", "RoadInputs",
+    "DEFAULT_BAND", "ISO8608_LIMITS", "N0", "ROAD_CLASSES", "WAVINESS", "Road", "RoadInputs", "SpeedProfile",
     "harmonic_amplitudes", "psd_displacement", "psd_integral", "temporal_psd",
 ]  # fmt: skip

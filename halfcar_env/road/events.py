@@ -176,4 +176,6 @@ def concat(roads: Sequence[Road]) -> Road:
 
 
 #: Event constructors by the ``kind`` of an env's ``road_events`` entry.
-EVENT_KINDS: dict[str, Callable[..., Road]] = {"bump": bump, "pothole": pothole, "step": step}
+EVENT_KINDS: dict[str, Callable[..., Road]] = {
+    "bump": bump, "pothole": pothole, "step": step, "sine": sine, "swept_sine": swept_sine,
+}  # fmt: skip

@@ -6,7 +6,8 @@ generated in the *spatial* domain from the ISO 8608 displacement PSD, eq. (1), s
 single road serves every speed; :meth:`Road.sample` turns it into the time-domain
 wheel inputs of the half-car model for one speed, including the rear-wheel lag of
 eq. (20) and the road vertical velocity needed by the tire damping of eq. (13)
-(NOTES item 3).
+(NOTES item 3).  The speed is a constant or a time-varying :class:`SpeedProfile`
+(speed.py); the rear wheel always follows the front at the wheelbase in distance.
 
 Paper: Fossati & Miguel, section 2; interpretations in NOTES.md items 4, 5, 8.
 """
@@ -25,7 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 
-from ..params import DT_RANGE, SPEED_RANGE
+from ..params import DT_RANGE
 from ..util.numba_cache import cached_njit
 from ..util.validate import positive, real
 from .csv import HEIGHT_RANGE, LENGTH_RANGE, MIN_SPACING, read_profile, write_profile
@@ -38,13 +39,13 @@ from .iso8608 import (
     check_classes,
     check_segment_lengths,
 )
+from .speed import MAX_SAMPLES, SpeedLike, SpeedProfile, as_speed
 
 __all__ = ["Road", "RoadInputs"]
 
 LEVELS = {"lower": 0, "mean": 1, "upper": 2}
 _CACHE_SIZE = 8
-# Guard against a typo in dt/speed allocating gigabytes.
-MAX_SAMPLES = 20_000_000
+# MAX_SAMPLES (speed.py) guards against a typo in dt/speed allocating gigabytes.
 
 
 # ---------------------------------------------------------------------- data types
@@ -104,6 +105,7 @@ class RoadInputs:
 
     ``z_*`` are road heights [m] and ``zd_*`` road vertical velocities [m/s] under
     the front and rear wheel at times ``t`` [s].  All arrays are read-only.
+    ``speed`` is a constant [m/s] or a :class:`SpeedProfile`.
     """
 
     t: NDArray[np.float64]
@@ -111,7 +113,7 @@ class RoadInputs:
     zd_front: NDArray[np.float64]
     z_rear: NDArray[np.float64]
     zd_rear: NDArray[np.float64]
-    speed: float
+    speed: float | SpeedProfile
     dt: float
     wheelbase: float
 
@@ -130,8 +132,26 @@ class RoadInputs:
 
     @property
     def tau(self) -> float:
-        """Rear-wheel lag [s], eq. (20): tau = (a + b) / v."""
-        return self.wheelbase / self.speed
+        """Rear-wheel lag [s], eq. (20): tau = (a + b) / v (constant speeds only)."""
+        v = self.speed.constant_speed if isinstance(self.speed, SpeedProfile) else self.speed
+        if v is None:
+            raise ValueError(
+                "RoadInputs.tau is undefined for a time-varying speed profile: the rear wheel follows at "
+                "the wheelbase in distance, so its delay varies with speed; use x_front and wheel_speed"
+            )
+        return self.wheelbase / v
+
+    @property
+    def x_front(self) -> NDArray[np.float64]:
+        """Front-wheel position [m] per sample (the rear wheel is at x_front - wheelbase)."""
+        x = self.speed.distance(self.t) if isinstance(self.speed, SpeedProfile) else self.speed * self.t
+        return _readonly(x)
+
+    @property
+    def wheel_speed(self) -> NDArray[np.float64]:
+        """Driving speed [m/s] per sample (both wheels move at it)."""
+        v = self.speed.speed(self.t) if isinstance(self.speed, SpeedProfile) else np.full(self.t.shape, self.speed)
+        return _readonly(v)
 
 
 _META = ("road_class", "segments", "band", "seed", "level", "waviness")
@@ -165,7 +185,7 @@ class Road:
     seed: int | None
     level: str | None
     waviness: float | None
-    _cache: OrderedDict[tuple[float, float, float], RoadInputs]
+    _cache: OrderedDict[tuple[float | SpeedProfile, float, float], RoadInputs]
     _lock: threading.Lock
 
     def __init__(
@@ -247,15 +267,22 @@ class Road:
             raise ValueError(f"speed must be finite [m/s], got {speed!r}")
         return v * self.slope(x)
 
-    def sample(self, speed: float, dt: float, wheelbase: float) -> RoadInputs:
-        """Wheel inputs at t_k = k dt, k = 0 .. n_steps - 1, for a constant speed.
+    def sample(self, speed: SpeedLike, dt: float, wheelbase: float) -> RoadInputs:
+        """Wheel inputs at t_k = k dt, k = 0 .. n_steps - 1, for a constant speed or a profile.
 
         n_steps = floor(length / speed / dt + 1e-9) + 1: the run ends when the front
         wheel reaches the road end.  The front wheel is at x = v t and the rear wheel
         at x = v t - wheelbase, i.e. the same road delayed by tau = wheelbase / v,
-        eq. (20); while t < tau the rear wheel is on the flat lead-in.  Results are
-        cached per (speed, dt, wheelbase) (LRU, 8 entries): a repeat call returns the
-        same read-only object.
+        eq. (20); while t < tau the rear wheel is on the flat lead-in.
+
+        ``speed`` may also be a :class:`SpeedProfile` (or its (t, v) pairs): the front
+        wheel is then at x_k = distance(t_k), the rear wheel at x_k - wheelbase (it
+        follows at the wheelbase in distance, so its delay varies with speed) and both
+        see dz/dt = v(t_k) dy/dx; n_steps is :meth:`SpeedProfile.n_samples`.  A
+        profile of one constant speed gives the constant-speed numbers bit for bit.
+
+        Results are cached per (speed or profile, dt, wheelbase) (LRU, 8 entries): a
+        repeat call returns the same read-only object.
         """
         v, step, wb = _check_run(speed, dt, wheelbase)
         key = (v, step, wb)
@@ -277,14 +304,17 @@ class Road:
                 self._cache.popitem(last=False)
         return inputs
 
-    def n_samples(self, speed: float, dt: float) -> int:
+    def n_samples(self, speed: SpeedLike, dt: float) -> int:
         """floor(length / speed / dt + 1e-9) + 1: the run ends when the front wheel reaches the end.
 
-        Raises ValueError above 20 million samples, so a typo in speed or dt cannot
-        allocate gigabytes.
+        For a :class:`SpeedProfile` length / speed becomes the time the front wheel
+        reaches the end (:meth:`SpeedProfile.n_samples`).  Raises ValueError above 20
+        million samples, so a typo in speed or dt cannot allocate gigabytes.
         """
-        v = real("speed", speed, SPEED_RANGE)
+        v = as_speed(speed)
         step = real("dt", dt, DT_RANGE)
+        if isinstance(v, SpeedProfile):
+            return v.n_samples(self.length, step)
         steps = self.length / v / step + 1e-9  # inf for an absurd length: no floor() of it
         if not steps < MAX_SAMPLES:  # floor(steps) + 1 > MAX_SAMPLES
             need = math.floor(steps) + 1 if math.isfinite(steps) else steps
@@ -296,7 +326,7 @@ class Road:
 
     def sample_table(
         self,
-        speed: float,
+        speed: SpeedLike,
         dt: float,
         wheelbase: float,
         out: NDArray[np.floating] | None = None,
@@ -305,7 +335,8 @@ class Road:
         """Uncached wheel inputs ``[z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt]`` per sample, (n, 4).
 
         Written straight into ``out`` if given (e.g. a float32 control-mode table);
-        :meth:`sample` is the cached float64 view of the same numbers.
+        :meth:`sample` is the cached float64 view of the same numbers.  ``speed`` is a
+        constant [m/s] or a :class:`SpeedProfile` (see :meth:`sample`).
         """
         v, step, wb = _check_run(speed, dt, wheelbase)
         n_steps = self.n_samples(v, step)
@@ -313,12 +344,35 @@ class Road:
             out = np.empty((n_steps, 4), dtype=dtype)
         elif out.shape[0] < n_steps or out.shape[1:] != (4,):
             raise ValueError(f"out must have shape (>= {n_steps}, 4), got {out.shape}")
+        if isinstance(v, SpeedProfile):
+            c = v.constant_speed
+            if c is None:
+                return self._profile_table(v, step, wb, out[:n_steps])
+            v = c  # a constant profile takes the constant-speed path: the same numbers, bit for bit
         x_front = v * (np.arange(n_steps, dtype=np.float64) * step)
         xn, yn, sn = self.x_nodes, self.y_nodes, self.dydx_nodes
         _hermite_kernel(xn, yn, sn, x_front, v, out[:n_steps, 0], out[:n_steps, 1])
         # eq. (20): the rear wheel lags by wheelbase / v; dz_R/dt = v dy/dx (NOTES item 3)
         _hermite_kernel(xn, yn, sn, x_front - wb, v, out[:n_steps, 2], out[:n_steps, 3])
         return out[:n_steps]
+
+    def _profile_table(
+        self, profile: SpeedProfile, step: float, wb: float, out: NDArray[np.floating]
+    ) -> NDArray[np.floating]:
+        """:meth:`sample_table` rows for a time-varying speed, written into ``out`` (n, 4).
+
+        Front wheel at x_k = distance(t_k); the rear wheel follows at the wheelbase in
+        distance, x_k - wb, so its delay is wb / v (eq. 20) only where v is constant.
+        Both move at v(t_k): dz_R/dt = v(t_k) dy/dx (NOTES item 3), in float64 before
+        any cast to ``out``'s dtype, as the kernel does for a constant speed.
+        """
+        t = np.arange(out.shape[0], dtype=np.float64) * step
+        x_front, v = profile.distance(t), profile.speed(t)
+        for col, x in ((0, x_front), (2, x_front - wb)):
+            y, s = self.evaluate(x)
+            out[:, col] = y
+            out[:, col + 1] = v * s
+        return out
 
     # -------------------------------------------------------------- constructors
 
@@ -523,9 +577,9 @@ def _check_profile(**arrays: ArrayLike) -> list[NDArray[np.float64]]:
     return arrs
 
 
-def _check_run(speed: Any, dt: Any, wheelbase: Any) -> tuple[float, float, float]:
-    """(speed, dt, wheelbase) validated: the plausible ranges of params.py, wheelbase >= 0."""
-    return real("speed", speed, SPEED_RANGE), real("dt", dt, DT_RANGE), positive("wheelbase", wheelbase, "m", allow_zero=True)
+def _check_run(speed: Any, dt: Any, wheelbase: Any) -> tuple[float | SpeedProfile, float, float]:
+    """(speed or profile, dt, wheelbase) validated: the plausible ranges of params.py, wheelbase >= 0."""
+    return as_speed(speed), real("dt", dt, DT_RANGE), positive("wheelbase", wheelbase, "m", allow_zero=True)
 
 
 def check_min_length(lengths: list[float], band: tuple[float, float]) -> None:

@@ -36,7 +36,7 @@ def _dependency_files() -> list[Path]:
     return sorted(_KERNEL_DIR.glob("*.py")) + [Path(__file__).resolve()]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _stamp_for(stats: tuple[tuple[str, int, int], ...]) -> str:
     digest = hashlib.sha256()
     for path, _, _ in stats:
