@@ -27,6 +27,12 @@ MODES = {
     "preview": {"preview_distance": 2.0, "preview_points": 5},
     "lag_delay": {"actuator": "semi_active", "actuator_lag": 0.02, "actuator_delay": 2},
     "design": {"mode": "design"},
+    # every realistic-scenario option at once (issue 12)
+    "realistic": {"road_events": [{"kind": "bump", "height": 0.05, "length": 0.5, "position": 12.0}],
+                  "speed_profile": [(0.0, 15.0), (5.0, 28.0)], "randomize": {"m_s": (0.8, 1.2), "k_tf": (0.9, 1.1)},
+                  "params": {"tire_liftoff": True, "bump_stop_travel": 0.05, "bump_stop_stiffness": 2e5,
+                             "damper_rebound_ratio": 2.0},
+                  "sensor_noise": 0.05, "sensor_bias": 0.02, "observation_delay": 1, "preview_distance": 2.0},
 }
 
 
@@ -175,8 +181,10 @@ def test_new_road_every_reset_unless_fixed() -> None:
 
 
 @pytest.mark.parametrize("wrapped", [False, True])
-def test_pickle_round_trip(wrapped: bool) -> None:
-    env = make(actuator="semi_active", actuator_lag=0.01, actuator_delay=1, preview_distance=1.0)
+@pytest.mark.parametrize("kwargs", [{"actuator": "semi_active", "actuator_lag": 0.01, "actuator_delay": 1,
+                                     "preview_distance": 1.0}, MODES["realistic"]])
+def test_pickle_round_trip(wrapped: bool, kwargs: dict) -> None:
+    env = make(**kwargs)
     env = env if wrapped else env.unwrapped
     env.reset(seed=3)
     for _ in range(10):
