@@ -82,7 +82,7 @@ def test_layout_change_recompiles_and_runs(package_copy: Path) -> None:
     # fewer lanes per block and spare rows in the control block: every offset moves
     layout = package_copy / "halfcar_env" / "kernels" / "layout.py"
     edit(layout, "LANES: Final[int] = 16", "LANES: Final[int] = 8")
-    edit(layout, "CONTROL_ROWS: Final[int] = ROW_EPISODE + 2", "CONTROL_ROWS: Final[int] = ROW_EPISODE + 2 + 3")
+    edit(layout, "CONTROL_ROWS: Final[int] = ROW_PHYS + N_PHYS", "CONTROL_ROWS: Final[int] = ROW_PHYS + N_PHYS + 3")
     moved, log = run_probe(package_copy)
     assert not loaded_from_cache(log, "interval_serial") and not loaded_from_cache(log, "_population_rms_kernel")
     np.testing.assert_allclose(moved["f"], base["f"], rtol=1e-9)
