@@ -127,7 +127,8 @@ def main() -> None:
     t_lsim = best_of(lambda: [lsim_objectives(x, inputs, params) for x in X[: args.lsim_designs]], 3) / args.lsim_designs
     n_np = 2000
     t_np = best_of(lambda: numpy_newmark_objectives(X[0], inputs, params, n_np), 2) * n_steps / n_np
-    t_spec = best_of(lambda: hc.spectral_objectives(X, "C", speed), args.repeats) / args.pop
+    t_spec = best_of(lambda: hc.spectral_objectives(X, "C", speed), args.repeats) / args.pop  # resonance grid
+    t_spec_uniform = best_of(lambda: hc.spectral_objectives(X, "C", speed, panels=48, order=6), args.repeats) / args.pop
     t_road = best_of(lambda: hc.Road.iso8608("ABC", segment_length=100.0, seed=1), args.repeats)
     p_lin, p_nl, c_lin, c_nl = nonlinear_ratios(X, road, args.repeats)
 
@@ -146,10 +147,12 @@ def main() -> None:
     print(f"  ... with road sampling      {t_cold * 1e6:8.1f} us/design  {n_steps / t_cold / 1e6:7.1f} M design-steps/s")
     print(f"  scipy.signal.lsim           {t_lsim * 1e6:8.1f} us/design  {n_steps / t_lsim / 1e6:7.2f} M steps/s")
     print(f"  per-design NumPy Newmark    {t_np * 1e6:8.1f} us/design  {n_steps / t_np / 1e6:7.2f} M steps/s")
-    print(f"  spectral_objectives         {t_spec * 1e6:8.1f} us/design")
+    print(f"  spectral_objectives         {t_spec * 1e6:8.1f} us/design  (default: resonance grid, <= 1e-4 relative)")
+    print(f"  ... uniform 48 x 6 ln n     {t_spec_uniform * 1e6:8.1f} us/design  (the old default, <= 1.4 % off)")
     print(f"RATIO evaluate_designs vs lsim (per design, road sampling included): {t_lsim / t_cold:7.0f}x  (target >= 500x, aim 1000x)")
     print(f"RATIO evaluate_designs vs lsim (per design, cached road samples):    {t_lsim / t_warm:7.0f}x")
     print(f"RATIO spectral_objectives vs evaluate_designs (per design):          {t_cold / t_spec:7.1f}x  (target >= 20x)")
+    print(f"RATIO spectral_objectives, resonance grid vs uniform 48 x 6:         {t_spec_uniform / t_spec:7.2f}x")
     print(f"lsim and the kernel agree on f1-f3 within {agree:.1e} (relative)")
     print(f"peak traced memory of evaluate_designs({args.pop}): {peak / 1e6:.2f} MB (no time histories)")
     print(f"road synthesis, paper A->B->C 300 m road: {t_road * 1e3:.2f} ms")

@@ -26,9 +26,11 @@ P_f = Z_f T_f / D_f (rear likewise). That leaves a symmetric 2x2 system in
     [-w^2 m_s - S_c + S_f + S_r         r S_c - a S_f + b S_r      ] [z_s  ]   [   P_f Y_f + P_r Y_r]
     [ r S_c - a S_f + b S_r     -w^2 I_s - r^2 S_c + a^2 S_f + b^2 S_r] [theta] = [-a P_f Y_f + b P_r Y_r]
 
-The integral over ln n uses Gauss-Legendre panels; the compiled kernel
-(kernels/spectral_kernel.py) works on lanes of designs in real arithmetic so it
-vectorises like the Newmark kernel.
+By default the integral uses Gauss-Legendre panels whose node density follows the
+distance to the nearest pole of any design in the box (quadrature.py: <= 1e-4
+relative at 5-40 m/s, issue 14); ``panels``/``order`` select a uniform grid in ln n
+instead. The compiled kernel (kernels/spectral_kernel.py) works on lanes of designs
+in real arithmetic so it vectorises like the Newmark kernel.
 """
 
 from __future__ import annotations
@@ -40,7 +42,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .kernels.spectral_kernel import spectral_sums
-from .params import SPEED_RANGE, VehicleParams, as_design_array, as_params
+from .params import DESIGN_LOWER, DESIGN_UPPER, SPEED_RANGE, VehicleParams, as_design_array, as_params
+from .quadrature import resonance_gauss_grid
 from .road.iso8608 import DEFAULT_BAND, ISO8608_LIMITS, ROAD_CLASSES, check_band, psd_displacement
 from .road.speed import SpeedProfile
 from .util.validate import integer, positive, real
@@ -100,8 +103,8 @@ def spectral_objectives(
     *,
     band: tuple[float, float] = DEFAULT_BAND,
     level: str = "mean",
-    panels: int = 48,
-    order: int = 6,
+    panels: int | None = None,
+    order: int | None = None,
     check_bounds: bool = True,
 ) -> NDArray[np.float64]:
     """Expected RMS [f1 (m/s^2), f2 (m), f3 (m)] on a stationary road, shape (n, 3).
@@ -109,6 +112,13 @@ def spectral_objectives(
     ``road_class`` is an ISO 8608 letter (its ``level`` G_d(n0)) or G_d(n0) in m^3.
     The band [n_lo, n_hi] (cycles/m) is the one the road synthesis uses, so the
     time-domain objectives on a long single-class road converge to these.
+
+    Quadrature: with ``panels`` and ``order`` None (default) the resonance-adapted
+    grid of quadrature.py, which resolves every pole of the design box (widened to
+    the designs given): <= 1e-4 relative at 5-40 m/s. Either given selects the
+    uniform grid of ``panels`` Gauss-Legendre panels of ``order`` nodes in ln n
+    (the other defaults to 48 panels or order 6; ``panels=400, order=8`` converges
+    to ~1e-6 over the box).
     """
     params = as_params(params)
     X = as_design_array(designs, check_bounds=check_bounds)
@@ -116,9 +126,7 @@ def spectral_objectives(
     _refuse_profile(speed)
     speed = real("speed", speed, SPEED_RANGE)
     n_lo, n_hi = check_band(band)
-    panels = integer("panels", panels, low=1, high=100_000)
-    order = integer("order", order, low=1, high=64)
-    n, wn = _log_gauss_grid(n_lo, n_hi, int(panels), int(order))
+    n, wn = _grid(X, n_lo, n_hi, speed, params, panels, order)
     omega = 2.0 * np.pi * speed * n  # eq. (2): f = v n
     weight = wn * psd_displacement(n, gd)  # spatial form: G_d(n) dn
     tau = params.wheelbase / speed  # eq. (20)
@@ -128,6 +136,20 @@ def spectral_objectives(
         np.ascontiguousarray(X), veh, omega, weight, np.cos(omega * tau), -np.sin(omega * tau)
     )
     return np.sqrt(sums.T)
+
+
+def _grid(
+    X: NDArray[np.float64], n_lo: float, n_hi: float, speed: float, params: VehicleParams,
+    panels: int | None, order: int | None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Nodes n [cycle/m] and weights: the resonance grid, or the uniform ln n grid if asked for."""
+    if panels is None and order is None:
+        lo = tuple(np.minimum(DESIGN_LOWER, X.min(axis=0)).tolist())  # the box, widened to the designs
+        hi = tuple(np.maximum(DESIGN_UPPER, X.max(axis=0)).tolist())
+        return resonance_gauss_grid(n_lo, n_hi, speed, params, lo, hi)
+    panels = integer("panels", 48 if panels is None else panels, low=1, high=100_000)
+    order = integer("order", 6 if order is None else order, low=1, high=64)
+    return _log_gauss_grid(n_lo, n_hi, int(panels), int(order))
 
 
 def frequency_response(
