@@ -15,6 +15,13 @@ Conventions, next to the equations they concern:
   heights, K z_0 = [0, 0, 0, k_tf z_Rf(0), k_tr z_Rr(0)]; the initial accelerations
   follow from eq. (9) at t = 0, M a_0 = F(0) - K z_0 (only the tire dampers act).
 * Objectives f1-f3, eqs. (22)-(24): RMS over all samples, t = 0 included.
+* Run-in (opt-in, ``run_in`` [m] > 0; default 0, the paper's start): the car starts
+  at rest in static equilibrium ``run_in`` metres before x = 0 (rounded up to whole
+  steps at the initial speed) and drives the road's lead-in first (road/lead_in.py:
+  eq. (3) continued to x < 0 for an ISO road, the mirrored road otherwise); the
+  objectives then accumulate over exactly the samples t_k >= 0 of the run without
+  run-in, the rear wheel on the lead-in (not flat) while it is behind x = 0. With a
+  SpeedProfile the run-in is driven at the profile's initial speed before t = 0.
 """
 
 from __future__ import annotations
@@ -30,6 +37,7 @@ from .metrics import EpisodeMetrics, episode_metrics, paper_objectives
 from .model import equilibrium_state, natural_frequencies
 from .params import DT_RANGE, VehicleParams, as_design_array, as_params
 from .road import Road, RoadInputs
+from .road.lead_in import check_run_in, sample_with_run_in
 from .road.speed import SpeedLike, SpeedProfile, as_speed, top_speed
 from .util.validate import real
 
@@ -92,31 +100,33 @@ def prepare(
     gamma: float = 0.5,
     beta: float = 0.25,
     check_bounds: bool = True,
+    run_in: float = 0.0,
 ) -> tuple[NDArray[np.float64], Prepared]:
-    """Validate everything and build the kernel's inputs."""
+    """Validate everything and build the kernel's inputs (S0: the state at t = 0, after any run-in)."""
     params = as_params(params)
     if not isinstance(road, Road):
         raise ValueError(f"road must be a halfcar_env.Road, got {type(road).__name__}")
     speed, dt = validate_run(speed, dt)
+    run_in = check_run_in(run_in)
     X = as_design_array(designs, check_bounds=check_bounds)
     check_time_step(X, road.band, top_speed(speed), float(dt), params)  # the band is widest at top speed
     nm = newmark.newmark_constants(float(dt), gamma, beta)
-    inputs = road.sample(speed, float(dt), params.wheelbase)
+    coef, veh, nl = newmark.lane_coefficients(X, params, nm), newmark.vehicle_constants(params), newmark.nonlinear_constants(params)
+    if run_in > 0.0:
+        lead = sample_with_run_in(road, speed, float(dt), params.wheelbase, run_in)
+        inputs, table = lead.inputs, lead.table
+    else:
+        inputs = road.sample(speed, float(dt), params.wheelbase)
+        table = np.stack([inputs.z_front[:1], inputs.zd_front[:1], inputs.z_rear[:1], inputs.zd_rear[:1]], axis=1)
     force_front = params.k_tf * inputs.z_front + params.c_tf * inputs.zd_front  # eq. (13)
     force_rear = params.k_tr * inputs.z_rear + params.c_tr * inputs.zd_rear
-    S0 = equilibrium_state(
-        X, params, inputs.z_front[0], inputs.zd_front[0], inputs.z_rear[0], inputs.zd_rear[0]
-    )
-    prep = Prepared(
-        inputs=inputs,
-        S0=S0,
-        coef=newmark.lane_coefficients(X, params, nm),
-        veh=newmark.vehicle_constants(params),
-        nm=nm,
-        force_front=force_front,
-        force_rear=force_rear,
-        nl=newmark.nonlinear_constants(params),
-    )
+    S0 = equilibrium_state(X, params, *(float(v) for v in table[0]))  # at rest where the run starts
+    if table.shape[0] > 1:  # drive the run-in: nothing accumulates until t = 0
+        run_f = params.k_tf * table[:, 0] + params.c_tf * table[:, 1]  # eq. (13) on the lead-in
+        run_r = params.k_tr * table[:, 2] + params.c_tr * table[:, 3]
+        S0 = newmark.population_advance(S0, coef, veh, nm, run_f, run_r, nl)
+    prep = Prepared(inputs=inputs, S0=S0, coef=coef, veh=veh, nm=nm, force_front=force_front,
+                    force_rear=force_rear, nl=nl)  # fmt: skip
     return X, prep
 
 
@@ -130,14 +140,17 @@ def evaluate_designs(
     gamma: float = 0.5,
     beta: float = 0.25,
     check_bounds: bool = True,
+    run_in: float = 0.0,
 ) -> NDArray[np.float64]:
     """Objectives f1, f2, f3 (eqs. 22-24) of a population, shape (n, 3).
 
     f1 is the RMS seat acceleration [m/s^2], f2 and f3 the RMS front and rear tire
     deflections [m]. The whole population runs through one compiled Newmark call;
-    memory is O(n), no time histories are kept.
+    memory is O(n), no time histories are kept. ``run_in`` [m] (in
+    road.lead_in.RUN_IN_RANGE, default 0) first drives that distance over the road's
+    lead-in (module docstring); f1-f3 then cover the same samples as without run-in.
     """
-    X, prep = prepare(designs, road, speed, dt, params, gamma, beta, check_bounds)
+    X, prep = prepare(designs, road, speed, dt, params, gamma, beta, check_bounds, run_in)
     sums = newmark.population_sums_of_squares(
         prep.S0, prep.coef, prep.veh, prep.nm, prep.force_front, prep.force_rear,
         prep.inputs.z_front, prep.inputs.z_rear, prep.nl,
@@ -218,9 +231,15 @@ def simulate(
     gamma: float = 0.5,
     beta: float = 0.25,
     check_bounds: bool = True,
+    run_in: float = 0.0,
 ) -> SimulationResult:
-    """Time histories of one design (6 values of eq. 19) on ``road``."""
-    X, prep = prepare(design, road, speed, dt, params, gamma, beta, check_bounds)
+    """Time histories of one design (6 values of eq. 19) on ``road``, from t = 0.
+
+    ``run_in`` [m] > 0 starts the car that far before x = 0 (module docstring); the
+    histories and ``road_inputs`` still begin at t = 0 (x = 0), the state there is the
+    run-in's end and the rear wheel's input behind x = 0 is the lead-in.
+    """
+    X, prep = prepare(design, road, speed, dt, params, gamma, beta, check_bounds, run_in)
     if X.shape[0] != 1:
         raise ValueError(f"simulate takes one design of 6 values; got {X.shape[0]} (use evaluate_designs)")
     hist = newmark.history(prep.S0, prep.coef, prep.veh, prep.nm, prep.force_front, prep.force_rear, prep.nl)

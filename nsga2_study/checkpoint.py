@@ -62,6 +62,7 @@ _OPTION = {
     "road_seed": "--road-seed",
     "speed": "--speed",
     "dt": "--dt",
+    "run_in": "--run-in",
 }
 
 

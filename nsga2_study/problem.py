@@ -29,8 +29,9 @@ import halfcar_env as hc
 from halfcar_env import ENV_ID
 from halfcar_env.params import DT_RANGE, SPEED_RANGE
 from halfcar_env.road.iso8608 import SEGMENT_RANGE, check_classes
-from halfcar_env.util.validate import integer, real, seed
+from halfcar_env.road.lead_in import check_run_in
 from halfcar_env.util.distributed import chunked_map
+from halfcar_env.util.validate import integer, real, seed
 
 if TYPE_CHECKING:  # pragma: no cover
     from distributed import Client
@@ -51,7 +52,9 @@ class EnvSettings:
 
     ``road_classes`` and ``segment_length`` describe the road of section 4.3 (NOTES
     item 5: 100 m per class is the project's documented default), ``road_seed``
-    fixes its realisation, ``speed`` [m/s] and ``dt`` [s] the simulation.
+    fixes its realisation, ``speed`` [m/s] and ``dt`` [s] the simulation, ``run_in``
+    [m] the distance driven before the objectives accumulate (0: the paper's start at
+    rest; the env's design-mode option, issue 14).
     """
 
     road_classes: str = "ABC"
@@ -59,6 +62,12 @@ class EnvSettings:
     road_seed: int = 0
     speed: float = hc.PAPER_SPEED
     dt: float = 1e-3
+    run_in: float = 0.0
+
+
+#: Settings added after the checkpoint format was fixed, with the value every study
+#: saved before them ran with (``run_in``: issue 14, the paper's start at rest).
+ADDED_SETTINGS: dict[str, Any] = {"run_in": 0.0}
 
 
 @dataclass(frozen=True)
@@ -77,6 +86,7 @@ class StudySettings:
     road_seed: int = 0
     speed: float = hc.PAPER_SPEED
     dt: float = 1e-3
+    run_in: float = 0.0  # [m] --run-in: driven before f1-f3 accumulate (0: the paper's start at rest)
 
     def __post_init__(self) -> None:
         integer("pop_size (NSGA-II needs parents to mate)", self.pop_size, low=4)
@@ -86,13 +96,14 @@ class StudySettings:
         real("segment_length", self.segment_length, SEGMENT_RANGE)
         real("speed", self.speed, SPEED_RANGE)
         real("dt", self.dt, DT_RANGE)
+        check_run_in(self.run_in)
         object.__setattr__(self, "road_classes", check_classes(self.road_classes))
 
     @property
     def env(self) -> EnvSettings:
         """The environment part of the settings."""
         return EnvSettings(self.road_classes, float(self.segment_length), int(self.road_seed),
-                           float(self.speed), float(self.dt))  # fmt: skip
+                           float(self.speed), float(self.dt), float(self.run_in))  # fmt: skip
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict (JSON-friendly) of every field."""
@@ -101,13 +112,16 @@ class StudySettings:
     @classmethod
     def from_dict(cls, data: dict[str, Any], *, complete: bool = False) -> StudySettings:
         """Inverse of :meth:`to_dict`; unknown keys are an error, and with ``complete``
-        missing ones too (a saved study never falls back to a default)."""
+        missing ones too (a saved study never falls back to a default), except the
+        settings added later (:data:`ADDED_SETTINGS`): a study saved before one
+        existed ran with the value it names."""
         if not isinstance(data, dict):
             raise ValueError(f"study settings must be a dict, got {type(data).__name__}")
         names = {f.name for f in fields(cls)}
         unknown = set(data) - names
         if unknown:
             raise ValueError(f"unknown study settings: {', '.join(sorted(map(str, unknown)))}")
+        data = {**{k: v for k, v in ADDED_SETTINGS.items() if k not in data}, **data}
         missing = names - set(data)
         if complete and missing:
             raise ValueError(f"missing study settings: {', '.join(sorted(missing))}")
@@ -149,6 +163,7 @@ def design_env(settings: EnvSettings) -> Any:
                 speed=settings.speed,
                 dt=settings.dt,
                 road_seed=settings.road_seed,
+                run_in=settings.run_in,
             ).unwrapped
             env.reset(seed=settings.road_seed)  # builds env.road (fixed by road_seed)
             _ENV_CACHE[settings] = env

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import Any, Final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -29,17 +29,22 @@ import halfcar_env as hc
 from halfcar_env.road.csv import profile_text
 from halfcar_env.util.io import atomic_write_text, csv_text, write_csv, write_file_set
 
+from .compare import paper_comparison_markdown
 from .problem import StudySettings, design_env
 from .study import CROSSOVER_PROB, HV_COLUMNS, HV_REFERENCE, MUTATION_PROB_VAR, StudyRun
-from .compare import paper_comparison_markdown
 
 __all__ = [
     "DESIGN_HEADER",
     "OBJECTIVE_HEADER",
     "extreme_points",
     "knee_index",
+    "run_in_effect",
     "write_outputs",
 ]
+
+#: The run-in [m] the report probes when the study ran without one (issue 14): at 24.4
+#: m/s about 20 s, over 10 decay times of the least-damped body mode in the box.
+PROBE_RUN_IN: Final[float] = 500.0
 
 DESIGN_HEADER = tuple(f"{n} [{u}]" for n, u in zip(hc.DESIGN_NAMES, hc.DESIGN_UNITS))
 OBJECTIVE_HEADER = ("f1 [m/s^2]", "f2 [m]", "f3 [m]")
@@ -66,6 +71,31 @@ def extreme_points(X: NDArray[np.float64], F: NDArray[np.float64]) -> list[dict[
     return [{"point": p, "role": r, "index": i, "x": X[i].copy(), "f": F[i].copy()} for p, r, i in picks]
 
 
+def run_in_effect(settings: StudySettings, extremes: list[dict[str, Any]]) -> dict[str, Any]:
+    """What the start-up transient does to the extremes: f(run-in) / f(no run-in) - 1 per objective.
+
+    The run-in is the study's ``run_in``, or :data:`PROBE_RUN_IN` if it ran from rest
+    (the paper's start); both runs see the same road samples from x = 0 on.
+    """
+    env = design_env(settings.env)
+    run_in = float(settings.run_in) or PROBE_RUN_IN
+    X = np.array([e["x"] for e in extremes], dtype=np.float64)
+    f0 = hc.evaluate_designs(X, env.road, settings.speed, settings.dt, env.params)
+    f1 = hc.evaluate_designs(X, env.road, settings.speed, settings.dt, env.params, run_in=run_in)
+    rel = f1 / f0 - 1.0
+    worst = np.abs(rel).argmax(axis=0)
+    return {"run_in": run_in, "probe": not settings.run_in, "points": [e["point"] for e in extremes],
+            "relative": rel.tolist(), "worst": [float(rel[worst[j], j]) for j in range(3)]}  # fmt: skip
+
+
+def _run_in_row(effect: dict[str, Any]) -> str:
+    """The report's row: the study's run-in and how much the start-up transient moves the extremes."""
+    worst = ", ".join(f"f{j + 1} {100 * v:+.2f} %" for j, v in enumerate(effect["worst"]))
+    what = (f"0 m (the paper's start at rest). Effect of a {effect['run_in']:g} m run-in (`--run-in`)"
+            if effect["probe"] else f"{effect['run_in']:g} m (`--run-in`, over the road's lead-in before x = 0). Its effect")
+    return f"| run-in | {what} on the extremes {'/'.join(effect['points'])}, f(run-in) / f(from rest) - 1, largest per objective: {worst} |"
+
+
 def write_outputs(run: StudyRun, out: Path, *, figures: bool = True) -> dict[str, Any]:
     """Write every output of a finished ``run`` into ``out``; returns ``result.json``'s dict.
 
@@ -82,6 +112,7 @@ def write_outputs(run: StudyRun, out: Path, *, figures: bool = True) -> dict[str
     paper_X = np.array([hc.PAPER_DESIGNS[k] for k in "ABCD"])
     paper_F_ours = np.asarray(env.evaluate(paper_X), dtype=np.float64)
     result = _result(run, F, extremes, paper_F_ours)
+    result["run_in_effect"] = run_in_effect(settings, extremes)
     files = {
         "front.csv": csv_text((*DESIGN_HEADER, *OBJECTIVE_HEADER), np.hstack([X, F]).tolist()),
         "hypervolume.csv": csv_text(HV_COLUMNS, run.recorder.rows),
@@ -94,7 +125,7 @@ def write_outputs(run: StudyRun, out: Path, *, figures: bool = True) -> dict[str
     if figures:
         from .figures import render_figures
 
-        sim = hc.simulate(extremes[0]["x"], road, settings.speed, settings.dt, env.params)
+        sim = hc.simulate(extremes[0]["x"], road, settings.speed, settings.dt, env.params, run_in=settings.run_in)
         pngs = render_figures(
             road_inputs=sim.road_inputs, sim=sim, front_F=F, extremes=extremes, hv_rows=run.recorder.rows,
             title=f"classes {'->'.join(settings.road_classes)}, {settings.segment_length:g} m each, "
@@ -151,6 +182,7 @@ def _report_markdown(
         f"| road | ISO 8608 classes {'->'.join(s.road_classes)}, {s.segment_length:g} m each, seed {s.road_seed} "
         "(NOTES item 5) |",
         f"| speed, time step | {s.speed:g} m/s, dt = {s.dt:g} s |",
+        _run_in_row(result["run_in_effect"]),
         f"| NSGA-II seed | {s.seed} |",
         f"| final hypervolume (archive / population) | {result['hypervolume']:.6f} / "
         f"{result['hypervolume_population']:.6f} |",

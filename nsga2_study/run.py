@@ -21,12 +21,13 @@ from typing import TYPE_CHECKING, Any
 import halfcar_env as hc
 from halfcar_env.params import DT_RANGE, SPEED_RANGE
 from halfcar_env.road.iso8608 import SEGMENT_RANGE, check_classes
+from halfcar_env.road.lead_in import check_run_in
 from halfcar_env.util.cli import OneLineArgumentParser, arg_type, int_option
-from halfcar_env.util.validate import real
 from halfcar_env.util.distributed import DistributedError, dask_client, map_tasks, total_threads
 from halfcar_env.util.io import OutputDirectoryError, check_output_path, remove_leftovers
 from halfcar_env.util.lock import LOCK_NAME, OutputLock, OutputLockedError
 from halfcar_env.util.memory import check_memory
+from halfcar_env.util.validate import real
 
 from .checkpoint import (
     CHECKPOINT_NAME,
@@ -319,6 +320,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"speed [m/s] (default 24.4; {SPEED_RANGE.describe()})")
     p.add_argument("--dt", type=arg_type(lambda v: real("--dt", v, DT_RANGE)), default=1e-3,
                    help=f"time step [s] (default 0.001; {DT_RANGE.describe()})")
+    p.add_argument("--run-in", type=arg_type(lambda v: check_run_in(v, "--run-in")), default=0.0, metavar="METRES",
+                   help="drive this far over the road's lead-in before the objectives accumulate, so they carry "
+                        "no start-up transient (default 0: the paper's start at rest; part of the settings a "
+                        "resume must repeat)")  # fmt: skip
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--hv-helper", choices=("auto", "on", "off"), default="auto",
                    help="archive hypervolume in a helper process: auto = from 500 generations (default)")
@@ -342,6 +347,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "road_seed": args.road_seed,
         "speed": args.speed,
         "dt": args.dt,
+        "run_in": args.run_in,
     }
     every = args.checkpoint_every or (QUICK["checkpoint_every"] if quick else DEFAULT_CHECKPOINT_EVERY)
     try:

@@ -31,6 +31,7 @@ from ..params import (
 )
 from ..road import DEFAULT_BAND, Road, SpeedProfile
 from ..road.iso8608 import check_classes, check_segment_lengths
+from ..road.lead_in import check_run_in
 from ..road.speed import top_speed
 from ..simulate import PAPER_SPEED, check_time_step
 from ..util.validate import MAX_SEED, Range, choice, flag, integer, real, seed
@@ -120,6 +121,9 @@ class EnvConfig:
                                                 doc="dict of the weights of seat_acc, tire_front, tire_rear, effort")
     travel_limit: float = _option(0.08, doc="suspension travel limit", unit="m")
     terminate_on_limit: bool = _option(False, doc="end the episode on a travel-limit hit or a tire lift-off")
+    run_in: float = _option(0.0, doc="design mode: distance driven over the road's lead-in before f1-f3 accumulate "
+                            "(hc.evaluate_designs run_in; 0: the paper's start at rest)", unit="m",
+                            scenario=False)  # fmt: skip
     road_events: tuple[dict[str, Any], ...] = _option((), doc="events overlaid on every episode's road: dicts with "
                                                       "a kind (bump, pothole, step, sine, swept_sine) and its "
                                                       "arguments (hc.Road.bump ...)", unit="m")  # fmt: skip
@@ -252,6 +256,10 @@ class EnvConfig:
         out["reward_weights"] = _reward_weights(out["mode"], kwargs.get("reward_weights"))
         out["travel_limit"] = real("travel_limit", k["travel_limit"], TRAVEL_RANGE)
         out["terminate_on_limit"] = flag("terminate_on_limit", k["terminate_on_limit"])
+        out["run_in"] = check_run_in(k["run_in"])
+        if out["run_in"] > 0.0 and out["mode"] != "design":
+            raise ValueError(f"run_in = {out['run_in']:g} m applies to mode='design' (control episodes start at "
+                             "rest, as the paper's runs do)")  # fmt: skip
         out["params"] = params = _params(kwargs.get("params"))
         out["road_events"] = check_events(k["road_events"])
         out["randomize"] = check_randomize(kwargs.get("randomize"), params)

@@ -66,7 +66,9 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
       ``passive_design``, by default ``hc.DEFAULT_DESIGN``, the centre of the design
       box of eqs. (25)-(30).
     * ``mode="design"``: the paper's parameter selection. One step picks the six
-      suspension parameters of eq. (19) and simulates the whole road.
+      suspension parameters of eq. (19) and simulates the whole road. With
+      ``run_in`` [m] > 0 the car first drives that far over the road's lead-in
+      (``hc.evaluate_designs(..., run_in=)``: no start-up transient in f1-f3).
 
     ## Action Space
 
@@ -123,7 +125,9 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
     ## Starting State
 
     At rest in static equilibrium on the road heights at t = 0 (simulate.py), the
-    actuator at its reset command.
+    actuator at its reset command. Design mode with ``run_in`` > 0: at rest
+    ``run_in`` metres before x = 0 on the road's lead-in (its own ISO 8608
+    continuation, else the mirrored road; road/lead_in.py), the objectives from x = 0.
 
     ## Episode End
 
@@ -148,7 +152,7 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
     the power the actuators put in), ``damping`` [N s/m] (front/rear in use), ``t`` [s].
     Reset: ``state``, ``t``, ``road_seed``. Design step: ``design`` (physical units),
     ``objectives`` [f1 m/s^2, f2 m, f3 m] (identical to ``hc.evaluate_designs`` on
-    ``env.unwrapped.road``), ``normalised_objectives``, ``reward_vector`` = -objectives.
+    ``env.unwrapped.road`` with the env's ``run_in``), ``normalised_objectives``, ``reward_vector`` = -objectives.
 
     ## Arguments
 
@@ -324,10 +328,11 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
         """Objectives [f1, f2, f3] of designs (n, 6) [physical units] on this env's road.
 
         One compiled call through the core kernel for the whole population, the same
-        numbers as ``hc.evaluate_designs(designs, env.road, env.speed, env.dt, env.params)``.
+        numbers as ``hc.evaluate_designs(designs, env.road, env.speed, env.dt, env.params,
+        run_in=env.config.run_in)``.
         """
         road = self._ensure_road()
-        return evaluate_designs(designs, road, self.speed, self.config.dt, self.config.params)
+        return evaluate_designs(designs, road, self.speed, self.config.dt, self.config.params, run_in=self.config.run_in)
 
     def reference_objectives(self) -> NDArray[np.float64]:
         """[f1, f2, f3] of ``hc.DEFAULT_DESIGN`` on the current road (the design-mode normaliser)."""

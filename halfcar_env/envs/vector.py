@@ -370,11 +370,12 @@ class HalfCarRoadVectorEnv(VectorEnv):
         for (_, speed), idx in groups.items():
             road = self._roads[idx[0]]
             assert road is not None
-            f[idx] = evaluate_designs(designs[idx], road, speed, self.config.dt, self.config.params)
+            f[idx] = evaluate_designs(designs[idx], road, speed, self.config.dt, self.config.params,
+                                      run_in=self.config.run_in)
             key = (id(road), speed)
             if key not in self._ref:
-                self._ref = {key: evaluate_designs(np.asarray(DEFAULT_DESIGN), road, speed,
-                                                   self.config.dt, self.config.params)[0]}  # fmt: skip
+                self._ref = {key: evaluate_designs(np.asarray(DEFAULT_DESIGN), road, speed, self.config.dt,
+                                                   self.config.params, run_in=self.config.run_in)[0]}  # fmt: skip
             ref[idx] = self._ref[key]
         return f, ref
 

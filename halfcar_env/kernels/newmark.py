@@ -407,6 +407,33 @@ def _history_kernel(S0, coef, veh, nm, nl, force_f, force_r, out):  # pragma: no
                     out[k, i, lo + d] = B[(ROW_X + i) * W + d]
 
 
+@cached_njit(parallel=True, fastmath=POPULATION_FASTMATH)
+def _population_advance_kernel(S0, coef, veh, nm, nl, force_f, force_r, out):  # pragma: no cover
+    """Run every lane from S0 over force_f/force_r (step k uses row k); final states into out (15, n)."""
+    W = LANES
+    n_lanes = S0.shape[1]
+    n_steps = force_f.shape[0]
+    n_blocks = (n_lanes + W - 1) // W
+    nonlinear = nl[NL_ON] > 0.0
+    for blk in nb.prange(n_blocks):
+        lo = blk * W
+        hi = min(lo + W, n_lanes)
+        B = np.zeros(POPULATION_ROWS * W)
+        _load_block(B, S0, coef, lo, hi)
+        for k in range(1, n_steps):
+            F_tf = force_f[k]
+            F_tr = force_r[k]
+            if nonlinear:
+                for d in range(W):
+                    _lane_step_nl(B, d, veh, nm, nl, 0.0, 0.0, F_tf, F_tr, F_tf, F_tr, 1.0)
+            else:
+                for d in range(W):
+                    _lane_step(B, d, veh, nm, 0.0, 0.0, F_tf, F_tr)
+        for d in range(hi - lo):
+            for i in range(N_STATE):
+                out[i, lo + d] = B[(ROW_X + i) * W + d]
+
+
 def _contiguous(*arrays: NDArray[np.float64]) -> list[NDArray[np.float64]]:
     return [np.ascontiguousarray(a) for a in arrays]
 
@@ -428,6 +455,26 @@ def population_sums_of_squares(
     """
     S0, coef, force_f, force_r, road_f, road_r = _contiguous(S0, coef, force_f, force_r, road_f, road_r)
     return _population_rms_kernel(S0, coef, tuple(veh), tuple(nm), nl, force_f, force_r, road_f, road_r)
+
+
+def population_advance(
+    S0: NDArray[np.float64],
+    coef: NDArray[np.float64],
+    veh: NDArray[np.float64],
+    nm: NDArray[np.float64],
+    force_f: NDArray[np.float64],
+    force_r: NDArray[np.float64],
+    nl: tuple[float, ...],
+) -> NDArray[np.float64]:
+    """States (15, n) after ``len(force_f) - 1`` steps from S0 (a run-in: nothing is accumulated).
+
+    Row 0 of the forces belongs to S0's time; the same update as
+    :func:`population_sums_of_squares`, so a run split here continues bit for bit.
+    """
+    out = np.empty_like(S0)
+    S0, coef, force_f, force_r = _contiguous(S0, coef, force_f, force_r)
+    _population_advance_kernel(S0, coef, tuple(veh), tuple(nm), nl, force_f, force_r, out)
+    return out
 
 
 def history(

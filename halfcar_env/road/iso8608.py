@@ -196,7 +196,36 @@ def _synthesise_segment(
     Slopes use the same transform with c_k 2 pi i n_k, i.e. the exact derivative of
     eq. (3) rather than finite differences.
     """
-    n_lo, n_hi = band
+    n_lo = band[0]
+    sums, h, dn, (centres, amps, phases) = segment_sums(gd_n0, length, band, w, rng)
+
+    # Grid nodes strictly inside [0, L); one closer than h/100 to L is dropped so the
+    # last interval never degenerates.  M >= (n_hi - n_lo) L gives L <= P, hence
+    # n_grid <= n_fft.
+    n_grid = math.ceil(length / h - 0.01)
+    j = np.arange(n_grid)
+    sums = sums[:, :n_grid]
+
+    nodes = np.empty((3, n_grid + 1), dtype=np.float64)  # rows: x, y, dy/dx
+    nodes[0, :n_grid] = j * h
+    nodes[1:, :n_grid] = (sums * _carrier(2.0 * np.pi * (n_lo + 0.5 * dn) * h, n_grid)).real
+    # Node at exactly L, from eq. (3) directly (O(M) work).
+    nodes[0, n_grid] = length
+    nodes[1, n_grid], nodes[2, n_grid] = _eq3_direct(length, centres, amps, phases)
+    return nodes[0], nodes[1], nodes[2]
+
+
+def segment_sums(
+    gd_n0: float, length: float, band: tuple[float, float], w: float, rng: np.random.Generator
+) -> tuple[NDArray[np.complex128], float, float, tuple[NDArray[np.float64], ...]]:
+    """The inverse FFT behind :func:`_synthesise_segment`: (sums (2, N), h [m], dn, (n_k, A_k, psi_k)).
+
+    Draws the segment's M phases from ``rng``. Row 0 of ``sums`` is sum_k c_k
+    exp(2 pi i k j / N) with c_k = A_k e^{i psi_k}, row 1 the same with c_k 2 pi i n_k;
+    both are periodic in j with period N, so at x_j = j h (h = P / N, any integer j)
+    eq. (3) is Re[sums[:, j mod N] exp(2 pi i n_s x_j)], n_s = n_lo + dn / 2.
+    """
+    n_hi = band[1]
     m, dn = _bins(length, band)
     period = 1.0 / dn
     dx_max = 1.0 / (_NODES_PER_WAVELENGTH * n_hi)
@@ -213,21 +242,7 @@ def _synthesise_segment(
     coeffs[1, :m] = coeffs[0, :m] * (2j * np.pi * centres)  # derivative of each term
     sums = scipy.fft.ifft(coeffs, axis=1)
     sums *= n_fft
-
-    # Grid nodes strictly inside [0, L); one closer than h/100 to L is dropped so the
-    # last interval never degenerates.  M >= (n_hi - n_lo) L gives L <= P, hence
-    # n_grid <= n_fft.
-    n_grid = math.ceil(length / h - 0.01)
-    j = np.arange(n_grid)
-    sums = sums[:, :n_grid]
-
-    nodes = np.empty((3, n_grid + 1), dtype=np.float64)  # rows: x, y, dy/dx
-    nodes[0, :n_grid] = j * h
-    nodes[1:, :n_grid] = (sums * _carrier(2.0 * np.pi * (n_lo + 0.5 * dn) * h, n_grid)).real
-    # Node at exactly L, from eq. (3) directly (O(M) work).
-    nodes[0, n_grid] = length
-    nodes[1, n_grid], nodes[2, n_grid] = _eq3_direct(length, centres, amps, phases)
-    return nodes[0], nodes[1], nodes[2]
+    return sums, h, dn, (centres, amps, phases)
 
 
 def _carrier(step: float, n: int) -> NDArray[np.complex128]:
