@@ -21,7 +21,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from ..kernels.backend import LaneBatch
+from ..kernels.backend import ROAD_PRECISIONS, LaneBatch
 from ..params import (
     DEFAULT_DESIGN,
     DT_RANGE,
@@ -134,6 +134,8 @@ class EnvConfig:
     observation_delay: int = _option(0, doc="observation delay", unit="control steps")
     params: VehicleParams = _option(doc="vehicle constants (Table 2) and nonlinear elements: a VehicleParams or a "
                                     "dict of its fields", factory=VehicleParams)  # fmt: skip
+    road_precision: str = _option("float32", doc='road-input tables: "float32" (half the memory) or "float64" (the '
+                                  'numbers of hc.evaluate_designs to rounding)')  # fmt: skip
     render_mode: str | None = _option(None, doc='None or "rgb_array"', scenario=False)
 
     # ---- derived
@@ -273,6 +275,7 @@ class EnvConfig:
         if (out["sensor_noise"] or out["sensor_bias"]) and out["observation"] != "sensors":
             raise ValueError("sensor_noise and sensor_bias apply to observation='sensors' "
                              "(full_state is the exact, privileged state)")  # fmt: skip
+        out["road_precision"] = choice("road_precision", k["road_precision"], ROAD_PRECISIONS)
         out["render_mode"] = choice("render_mode", k["render_mode"], RENDER_MODES)
         cfg = cls(**out)
         if cfg.road_events:  # the events must fit the configured road (a longer road from options is checked then)

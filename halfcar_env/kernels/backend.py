@@ -13,7 +13,10 @@ lane-interleaved (n_blocks, n, 4, 16) table, so the 16 lanes of a block in step 
 each substep's inputs as 4 contiguous runs. At the paper's road (12 296 samples)
 that is 197 kB per lane, **201 MB for 1024 envs** (float64 would double it; a
 node-level Hermite road would cost 326 kB per lane). float32 keeps 7 significant
-digits: the height error is < 1e-9 m, far below the mm-scale responses.
+digits: the height error is < 1e-9 m, far below the mm-scale responses, yet it moves
+f1-f3 by ~1e-9 to 1e-7 relative. ``road_precision="float64"`` (an env option) keeps
+the tables in float64: the same compiled kernels (a float64 specialisation), twice the
+memory, and the objectives of ``hc.evaluate_designs`` to rounding (~1e-15).
 """
 
 from __future__ import annotations
@@ -46,7 +49,10 @@ from .newmark import lane_coefficients, newmark_constants
 from .roads import road_layout, sample_iso_roads, sampling_plan
 from .sensors import perturb, preview_table
 
-__all__ = ["LaneBatch", "StepResult", "equilibrium", "passive_coefficients"]
+__all__ = ["ROAD_PRECISIONS", "LaneBatch", "StepResult", "equilibrium", "passive_coefficients"]
+
+#: dtype of the road-input tables per ``road_precision`` setting (the default first).
+ROAD_PRECISIONS: Final[dict[str, type[np.floating[Any]]]] = {"float32": np.float32, "float64": np.float64}
 
 
 #: What one control step of a :class:`LaneBatch` returns, fresh arrays: ``(obs (n, obs_dim)
@@ -74,6 +80,8 @@ class BatchSettings(ControlSettings, Protocol):
     @property
     def observation_delay(self) -> int: ...  # [control steps]
     def reset_command(self) -> NDArray[np.float64]: ...  # (2,) actuator command before the first
+    @property
+    def road_precision(self) -> str: ...  # a key of ROAD_PRECISIONS: dtype of the road tables
 
 
 class LaneBatch:
@@ -107,8 +115,9 @@ class LaneBatch:
         self.queue = np.zeros((self.n_lanes, depth, 2))
         self.head = 0
         self.cmd0 = np.asarray(settings.reset_command(), dtype=np.float64)
-        self.shared = np.zeros((1, 4), dtype=np.float32)  # the road lanes may share
-        self.own = np.zeros((0, 1, 4, LANES), dtype=np.float32)  # per-lane roads, lazily
+        self.road_dtype = ROAD_PRECISIONS[settings.road_precision]
+        self.shared = np.zeros((1, 4), dtype=self.road_dtype)  # the road lanes may share
+        self.own = np.zeros((0, 1, 4, LANES), dtype=self.road_dtype)  # per-lane roads, lazily
         self._shared_src: tuple[object, ...] | None = None
         # speed profiles: the sample each preview point is reached at, per sample (empty: constant speed)
         self.ptab = np.zeros((0, max(1, int(settings.n_preview))))
@@ -174,7 +183,8 @@ class LaneBatch:
                   wheelbase: float, shared: bool = False) -> None:  # fmt: skip
         """Give lanes ``lane_ids`` the road inputs of ``road`` at ``speed`` (or a speed profile).
 
-        ``shared=True``: the lanes read the one shared table, (n, 4) float32, which is
+        ``shared=True``: the lanes read the one shared table, (n, 4) float32 (or the
+        settings' ``road_precision``), which is
         resampled only if (road, speed, dt, wheelbase) changed; the caller makes sure
         no other lane is still driving a different shared road. ``shared=False``:
         each lane gets its own copy in the lane-interleaved table (n_blocks, n, 4,
@@ -187,11 +197,11 @@ class LaneBatch:
             src = (road, speed if isinstance(speed, SpeedProfile) else float(speed), float(dt), float(wheelbase))
             cur = self._shared_src
             if cur is None or cur[0] is not road or cur[1:] != src[1:]:
-                road.sample_table(speed, dt, wheelbase, out=self._shared_capacity(n), dtype=np.float32)
+                road.sample_table(speed, dt, wheelbase, out=self._shared_capacity(n))
                 self._shared_src = src
         else:
             self._own_capacity(n)
-            samples = road.sample_table(speed, dt, wheelbase, dtype=np.float32)
+            samples = road.sample_table(speed, dt, wheelbase, dtype=self.road_dtype)
             for i in ids:
                 blk, d = divmod(int(i), LANES)
                 self.own[blk, :n, :, d] = samples
@@ -232,18 +242,19 @@ class LaneBatch:
             sample_iso_roads(list(seeds), classes, segment_length, speed, dt, wheelbase, self.own, ids)
         self._mark(ids, n, speed * dt, shared)
 
-    def _shared_capacity(self, n: int) -> NDArray[np.float32]:
+    def _shared_capacity(self, n: int) -> NDArray[np.floating[Any]]:
         """The shared table, grown to >= n samples."""
         if self.shared.shape[0] < n:
-            self.shared = np.zeros((n, 4), dtype=np.float32)
+            self.shared = np.zeros((n, 4), dtype=self.road_dtype)
         return self.shared
 
     def _own_capacity(self, n: int) -> None:
         """The lane-interleaved table, allocated for every block and grown to >= n samples."""
         blocks, cap = self.own.shape[0], self.own.shape[1]
         if blocks < self._n_blocks or cap < n:
-            check_memory(self._n_blocks * max(cap, n) * 4 * LANES * 4.0, f"road tables of {self.n_lanes} lanes")
-            new = np.zeros((self._n_blocks, max(cap, n), 4, LANES), dtype=np.float32)
+            itemsize = float(np.dtype(self.road_dtype).itemsize)
+            check_memory(self._n_blocks * max(cap, n) * 4 * LANES * itemsize, f"road tables of {self.n_lanes} lanes")
+            new = np.zeros((self._n_blocks, max(cap, n), 4, LANES), dtype=self.road_dtype)
             new[:blocks, :cap] = self.own
             self.own = new
 
@@ -252,8 +263,8 @@ class LaneBatch:
         self.lanes[ids, LANE_NLEN] = n
         self.vdt[ids] = vdt
 
-    def road_inputs(self, lane: int) -> NDArray[np.float32]:
-        """A copy of lane's road inputs [z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt], (n, 4) float32."""
+    def road_inputs(self, lane: int) -> NDArray[np.floating[Any]]:
+        """A copy of lane's road inputs [z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt], (n, 4), the tables' dtype."""
         n = int(self.lanes[lane, LANE_NLEN])
         if self.lanes[lane, LANE_ROAD] == 0:
             return self.shared[:n].copy()
