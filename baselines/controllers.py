@@ -21,17 +21,21 @@ signs), otherwise sets ``c_min`` -- either "continuous" (clipped optimal
 
 from __future__ import annotations
 
+import functools
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
+import yaml
 from numpy.typing import NDArray
 
 from halfcar_env.envs.config import ACTUATORS, EnvConfig
 from halfcar_env.envs.observations import observation_layout
 from halfcar_env.params import VehicleParams
+from halfcar_env.road.speed import SpeedProfile
 from halfcar_env.simulate import PAPER_SPEED
 
 __all__ = [
@@ -43,18 +47,26 @@ __all__ = [
     "Measured",
     "Passive",
     "Skyhook",
+    "design_speed",
     "force_action",
     "measure",
     "semi_active_action",
+    "tuned_gains",
+    "tuning_mode",
 ]
+
+#: ``python -m baselines.tune`` writes one file per controller here: the gains and the search.
+TUNED_DIR = Path(__file__).resolve().parent / "tuned"
 
 @dataclass(frozen=True)
 class ControlContext:
     """What a controller may know about the env it drives (read once per reset).
 
     ``config`` is the env's :class:`~halfcar_env.envs.EnvConfig` (every option, one
-    owner); ``speed`` the episode's speed, which a reset option may change; the
-    observation layout names each entry and its scale.
+    owner); ``speed`` the episode's speed, which a reset option may change (with a
+    ``speed_profile``: its mean speed, what model-based controllers design for; the
+    profile itself is ``config.speed_profile``); the observation layout names each
+    entry and its scale.
     """
 
     config: EnvConfig = field(default_factory=EnvConfig)
@@ -67,7 +79,7 @@ class ControlContext:
         """A context for an env made with these ``gym.make`` options (validated)."""
         cfg = EnvConfig.from_kwargs(**options)
         names, scales = observation_layout(cfg.observation, cfg.n_preview)
-        return cls(cfg, cfg.speed, names, tuple(float(v) for v in scales))
+        return cls(cfg, design_speed(cfg.drive_speed), names, tuple(float(v) for v in scales))
 
     @classmethod
     def from_env(cls, env: Any) -> ControlContext:
@@ -75,8 +87,16 @@ class ControlContext:
         u = getattr(env, "unwrapped", env)
         if not isinstance(getattr(u, "config", None), EnvConfig):
             raise TypeError(f"{type(u).__name__} has no EnvConfig: controllers need a HalfCarRoad-v0 env")
-        return cls(u.config, float(u.speed), tuple(u.observation_names),
+        return cls(u.config, design_speed(u.speed), tuple(u.observation_names),
                    tuple(float(v) for v in u.observation_scales))  # fmt: skip
+
+
+def design_speed(speed: float | SpeedProfile) -> float:
+    """A constant speed [m/s] as it is; a profile's mean speed over its time points."""
+    if not isinstance(speed, SpeedProfile):
+        return float(speed)
+    t_end = float(speed.times[-1])
+    return float(speed.distance(t_end) / t_end) if t_end > 0.0 else float(speed.speeds[0])
 
 
 class Controller(ABC):
@@ -127,6 +147,35 @@ class Controller(ABC):
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r})"
+
+
+# ---------------------------------------------------------------------- tuned gains
+
+
+def tuning_mode(actuator: str, law: str = "continuous") -> str:
+    """The key of a tuned gain set: ``active``, ``semi_active`` or ``semi_active_onoff``."""
+    return f"{actuator}_onoff" if actuator == "semi_active" and law == "onoff" else actuator
+
+
+@functools.cache
+def _tuned_file(controller: str) -> Mapping[str, Any]:
+    path = TUNED_DIR / f"{controller}.yaml"
+    try:
+        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise FileNotFoundError(f"no tuned gains for {controller!r} ({path}: {exc.strerror or exc}); "
+                                f"run python -m baselines.tune") from None  # fmt: skip
+    if not isinstance(doc, Mapping) or not isinstance(doc.get("modes"), Mapping):
+        raise ValueError(f"{path} is not a tuned-gains file (no 'modes' mapping); rerun python -m baselines.tune")
+    return doc
+
+
+def tuned_gains(controller: str, mode: str) -> dict[str, float]:
+    """The tuned gains of ``controller`` for one :func:`tuning_mode` (``baselines/tuned/*.yaml``)."""
+    doc = _tuned_file(controller)
+    if mode not in doc["modes"]:
+        raise ValueError(f"{TUNED_DIR / controller}.yaml has no gains for {mode!r}; rerun python -m baselines.tune")
+    return {str(k): float(v) for k, v in doc["modes"][mode]["gains"].items()}
 
 
 # ---------------------------------------------------------------------- signals
@@ -239,15 +288,43 @@ class Passive(Controller):
 
 
 class _VelocityFeedback(Controller):
-    """Shared body of skyhook, groundhook and hybrid: desired force from velocities."""
+    """Shared body of skyhook, groundhook and hybrid: desired force from velocities.
 
-    def __init__(self, law: str = "continuous", name: str | None = None) -> None:
+    Gains not passed explicitly are the tuned ones of the episode's actuator mode
+    (:func:`tuned_gains`, read at every reset). Semi-active, ``base_damping`` is the
+    fraction of the passive design's damping the damper keeps (0: the textbook laws):
+    the continuous law realises the law's force plus the base damper's (clipped
+    optimal; 1: the law on top of the passive damper, as the active actuator acts on
+    top of it); the on-off law sets ``c_max`` while the law's force is dissipative and
+    the base damping (at least ``c_min``) otherwise. All law gains 0 with
+    ``base_damping`` 1 is the passive car.
+    """
+
+    GAINS: ClassVar[tuple[str, ...]] = ()  # the law's gains [N s/m or -]
+    family: ClassVar[str] = ""  # the tuned-gains file
+
+    def __init__(self, law: str = "continuous", name: str | None = None, **gains: float | None) -> None:
         super().__init__()
         if law not in ("continuous", "onoff"):
             raise ValueError(f"semi-active law must be 'continuous' or 'onoff', got {law!r}")
+        unknown = sorted(set(gains) - {*self.GAINS, "base_damping"})
+        if unknown:
+            raise ValueError(f"{type(self).__name__} has no gain(s) {unknown}; gains: {(*self.GAINS, 'base_damping')}")
         self.law = law
         if name is not None:
             self.name = name
+        self.explicit = {k: float(v) for k, v in gains.items() if v is not None}
+        self.gains = self._resolve(self.context.config.actuator)
+
+    def _resolve(self, actuator: str) -> dict[str, float]:
+        needed = {*self.GAINS, *(("base_damping",) if actuator == "semi_active" else ())}
+        if needed <= set(self.explicit):
+            return dict(self.explicit)
+        return {**tuned_gains(self.family, tuning_mode(actuator, self.law)), **self.explicit}
+
+    def reset(self, context: ControlContext | None = None) -> None:
+        super().reset(context)
+        self.gains = self._resolve(self.context.config.actuator)
 
     @abstractmethod
     def desired_force(self, m: Measured) -> NDArray[np.float64]:
@@ -256,9 +333,18 @@ class _VelocityFeedback(Controller):
     def act(self, observation: NDArray[np.floating], info: Mapping[str, Any]) -> NDArray[np.float32]:
         m = measure(observation, info, self.context)
         f = self.desired_force(m)
-        if self.context.config.actuator == "semi_active":
-            return semi_active_action(f, m.deflection_rate, self.context, self.law)
-        return force_action(f, self.context)
+        ctx = self.context
+        if ctx.config.actuator == "semi_active":
+            d = ctx.config.passive_design
+            base = self.gains.get("base_damping", 0.0) * np.array([d[3], d[5]])  # [N s/m]
+            rate = m.deflection_rate
+            if self.law == "onoff":  # hard while the law's force is dissipative, else the base damping
+                c = np.where(f * rate < 0.0, ctx.config.c_max, base)
+            else:  # clipped optimal: the base plus the law's c = f / -rate (none at rest)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    c = base + np.where(rate == 0.0, 0.0, -f / np.where(rate == 0.0, 1.0, rate))
+            return damping_action(np.clip(c, ctx.config.c_min, ctx.config.c_max), ctx)
+        return force_action(f, ctx)
 
 
 class Skyhook(_VelocityFeedback):
@@ -271,10 +357,16 @@ class Skyhook(_VelocityFeedback):
 
     name = "skyhook"
     description = "skyhook damping of the absolute body velocity"
+    GAINS = ("c_sky",)
+    family = "skyhook"
 
-    def __init__(self, c_sky: float = 20_000.0, law: str = "continuous", name: str | None = None) -> None:
-        super().__init__(law, name)
-        self.c_sky = float(c_sky)  # [N s/m]
+    def __init__(self, c_sky: float | None = None, law: str = "continuous", name: str | None = None,
+                 base_damping: float | None = None) -> None:  # fmt: skip
+        super().__init__(law, name, c_sky=c_sky, base_damping=base_damping)
+
+    @property
+    def c_sky(self) -> float:
+        return self.gains["c_sky"]  # [N s/m]
 
     def desired_force(self, m: Measured) -> NDArray[np.float64]:
         return -self.c_sky * m.body_velocity
@@ -289,10 +381,16 @@ class Groundhook(_VelocityFeedback):
 
     name = "groundhook"
     description = "groundhook damping of the absolute wheel velocity"
+    GAINS = ("c_gnd",)
+    family = "groundhook"
 
-    def __init__(self, c_gnd: float = 1_000.0, law: str = "continuous", name: str | None = None) -> None:
-        super().__init__(law, name)
-        self.c_gnd = float(c_gnd)  # [N s/m]
+    def __init__(self, c_gnd: float | None = None, law: str = "continuous", name: str | None = None,
+                 base_damping: float | None = None) -> None:  # fmt: skip
+        super().__init__(law, name, c_gnd=c_gnd, base_damping=base_damping)
+
+    @property
+    def c_gnd(self) -> float:
+        return self.gains["c_gnd"]  # [N s/m]
 
     def desired_force(self, m: Measured) -> NDArray[np.float64]:
         return self.c_gnd * m.wheel_velocity
@@ -303,14 +401,15 @@ class Hybrid(_VelocityFeedback):
 
     name = "hybrid"
     description = "blend of skyhook and groundhook"
+    GAINS = ("alpha", "c_sky", "c_gnd")
+    family = "hybrid"
 
-    def __init__(self, alpha: float = 0.7, c_sky: float = 20_000.0, c_gnd: float = 4_000.0,
-                 law: str = "continuous", name: str | None = None) -> None:  # fmt: skip
-        super().__init__(law, name)
-        if not 0.0 <= alpha <= 1.0:
+    def __init__(self, alpha: float | None = None, c_sky: float | None = None, c_gnd: float | None = None,
+                 law: str = "continuous", name: str | None = None, base_damping: float | None = None) -> None:  # fmt: skip
+        if alpha is not None and not 0.0 <= alpha <= 1.0:
             raise ValueError(f"alpha must lie in [0, 1], got {alpha!r}")
-        self.alpha, self.c_sky, self.c_gnd = float(alpha), float(c_sky), float(c_gnd)
+        super().__init__(law, name, alpha=alpha, c_sky=c_sky, c_gnd=c_gnd, base_damping=base_damping)
 
     def desired_force(self, m: Measured) -> NDArray[np.float64]:
-        return (-self.alpha * self.c_sky * m.body_velocity
-                + (1.0 - self.alpha) * self.c_gnd * m.wheel_velocity)  # fmt: skip
+        g = self.gains
+        return -g["alpha"] * g["c_sky"] * m.body_velocity + (1.0 - g["alpha"]) * g["c_gnd"] * m.wheel_velocity

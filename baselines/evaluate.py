@@ -34,15 +34,17 @@ import numpy as np
 
 from halfcar_env import ENV_ID
 from halfcar_env.envs.config import EnvConfig
-from halfcar_env.metrics import wk_frequency_response
+from halfcar_env.metrics import mtvv, vdv, wk_frequency_response
+from halfcar_env.params import VehicleParams
 from halfcar_env.road import Road
+from halfcar_env.road.speed import SpeedProfile
 
 from .controllers import ControlContext, Controller
 from .report import EpisodeResult
 from .suites import Episode, Scenario
 
-__all__ = ["ENV_ID", "Task", "compatibility", "episode_env_kwargs", "episode_road", "make_tasks", "run_episode",
-           "run_task", "run_tasks", "skipped"]
+__all__ = ["ENV_ID", "Task", "check_env_kwargs", "compatibility", "episode_env_kwargs", "episode_road", "event_metrics", "make_tasks",
+           "run_episode", "run_task", "run_tasks", "skipped"]
 
 
 def episode_road(scenario: Scenario, seed: int) -> Road:
@@ -75,12 +77,27 @@ def _env_defaults() -> dict[str, Any]:
 
 
 def episode_env_kwargs(ctrl: Controller, scenario: Scenario) -> dict[str, Any]:
-    """Env kwargs for ``ctrl`` on ``scenario``: privileged controllers get their observation."""
+    """Env kwargs for ``ctrl`` on ``scenario``: privileged controllers get their observation.
+
+    A privileged controller reads the exact state, so a scenario's sensor noise and bias
+    (sensor imperfections) do not apply to it; an observation delay still does.
+    """
     kw = scenario.kwargs()
     if ctrl.observation is not None and ctrl.privileged:
         kw["observation"] = ctrl.observation
+        if ctrl.observation != "sensors":
+            kw.pop("sensor_noise", None)
+            kw.pop("sensor_bias", None)
     kw.update(ctrl.env_overrides)
     return kw
+
+
+def check_env_kwargs(ctrl: Controller, scenario: Scenario) -> None:
+    """Validate the env ``ctrl`` would drive on ``scenario`` (a ValueError naming both)."""
+    try:
+        EnvConfig.from_kwargs(**episode_env_kwargs(ctrl, scenario))
+    except ValueError as exc:
+        raise ValueError(f"policy {ctrl.name!r} on scenario {scenario.name!r}: {exc}") from None
 
 
 _ENVS: dict[str, Any] = {}
@@ -99,33 +116,63 @@ def _env(kwargs: Mapping[str, Any]) -> Any:
     return env
 
 
-def _wk_rms(signal: np.ndarray, fs: float) -> float:
-    """RMS of the Wk-weighted signal, weighting applied to its DFT (f < fs/2)."""
+def _wk_weighted(signal: np.ndarray, fs: float) -> np.ndarray:
+    """The Wk-weighted signal, the weighting applied to its DFT (f < fs/2: at the 100 Hz
+    control rate the time-domain filter of ISO 2631-1 cannot be realised, the DFT can)."""
     x = np.asarray(signal, dtype=np.float64)
     X = np.fft.rfft(x)
     f = np.fft.rfftfreq(x.size, d=1.0 / fs)
-    Y = X * wk_frequency_response(f)
-    y = np.fft.irfft(Y, n=x.size)
+    return np.fft.irfft(X * wk_frequency_response(f), n=x.size)
+
+
+def _wk_rms(signal: np.ndarray, fs: float) -> float:
+    """RMS of the Wk-weighted signal."""
+    y = _wk_weighted(signal, fs)
     return float(np.sqrt(np.mean(y * y)))
 
 
-def _seat_acc_row(ctx: ControlContext) -> np.ndarray:
-    """Row of A giving the seat acceleration from the 10-state (no input feed-through)."""
+def _seat_acc_row(ctx: ControlContext, params: VehicleParams) -> np.ndarray:
+    """Row of A giving the seat acceleration from the 10-state (no input feed-through).
+
+    The seat's spring and damper are linear in every car, so the row is exact for the
+    nonlinear car too; ``params`` is the episode's (randomised) vehicle.
+    """
     from halfcar_env import state_space
 
-    return state_space(np.asarray(ctx.config.passive_design), ctx.config.params)[0][5]
+    return state_space(np.asarray(ctx.config.passive_design), params)[0][5]
 
 
-def run_episode(ctrl: Controller, episode: Episode, *, record: bool = False) -> EpisodeResult:
-    """Roll ``ctrl`` out on one episode and measure it (``record``: keep time traces)."""
+def event_metrics(seat_acc: np.ndarray, travel: np.ndarray, dt: float) -> dict[str, float]:
+    """What a road event does (ISO 2631-1): the Wk-weighted VDV [m/s^1.75] and MTVV [m/s^2]
+    of the seat acceleration, its peak [m/s^2] and the peak suspension travel [m]
+    (``travel``: (n, 2) front and rear), from the samples every ``dt`` [s]."""
+    a_w = _wk_weighted(seat_acc, 1.0 / dt)
+    return {
+        "seat_acc_vdv": float(vdv(a_w, dt, weighting=None)),
+        "seat_acc_mtvv": float(mtvv(a_w, dt, weighting=None)),
+        "seat_acc_peak": float(np.max(np.abs(seat_acc))),
+        "travel_peak": float(np.max(np.abs(travel))),
+    }
+
+
+def run_episode(ctrl: Controller, episode: Episode, *, record: bool = False, policy: str | None = None,
+                train_seed: int | None = None) -> EpisodeResult:  # fmt: skip
+    """Roll ``ctrl`` out on one episode and measure it (``record``: keep time traces).
+
+    ``policy`` names the result (default ``ctrl.name``; a seed group's members report
+    the group's name and their ``train_seed``).
+    """
     sc = episode.scenario
     env = ctrl.wrap_env(_env(episode_env_kwargs(ctrl, sc)))
     road = episode_road(sc, episode.seed)
-    obs, info = env.reset(seed=int(episode.seed), options={"road": road, "speed": sc.speed})
+    options: dict[str, Any] = {"road": road}
+    if not isinstance(sc.speed, SpeedProfile):  # a profile comes with the env's kwargs
+        options["speed"] = sc.speed
+    obs, info = env.reset(seed=int(episode.seed), options=options)
     ctx = ControlContext.from_env(env)
     ctrl.reset(ctx)
-    p = ctx.config.params
-    acc_row = _seat_acc_row(ctx)
+    p = env.unwrapped.episode_params  # the drawn car when the scenario randomises it
+    acc_row = _seat_acc_row(ctx, p)
     acc2, tf2, tr2, power, states, forces, times = [], [], [], [], [], [], []
     done = False
     while not done:
@@ -156,6 +203,8 @@ def run_episode(ctrl: Controller, episode: Episode, *, record: bool = False) -> 
         "travel_limit_hits": float(info["travel_limit_hits"]),
         "tire_liftoffs": float(info["tire_liftoffs"]),
         "actuator_power_mean": float(np.mean(np.maximum(power, 0.0))),
+        **force_metrics(F),
+        **event_metrics(seat_acc, np.stack([travel_f, travel_r], axis=1), ctx.config.control_dt),
     }
     for k, v in metrics.items():
         if not np.isfinite(v):
@@ -164,8 +213,23 @@ def run_episode(ctrl: Controller, episode: Episode, *, record: bool = False) -> 
     if record:
         trace = {"t": np.array(times), "dt": ctx.config.control_dt, "seat_acc": seat_acc,
                  "travel_front": travel_f, "force_front": F[:, 0]}  # fmt: skip
-    return EpisodeResult(policy=ctrl.name, scenario=sc.name, seed=episode.seed, split=episode.split,
-                         metrics=metrics, n_steps=len(times), trace=trace)  # fmt: skip
+    timing = getattr(ctrl, "timing", None)
+    return EpisodeResult(policy=policy or ctrl.name, scenario=sc.name, seed=episode.seed, split=episode.split,
+                         metrics=metrics, n_steps=len(times), trace=trace, train_seed=train_seed,
+                         timing=timing() if callable(timing) else None)  # fmt: skip
+
+
+def force_metrics(forces: np.ndarray) -> dict[str, float]:
+    """RMS force [N], RMS step-to-step force change [N] and their ratio, the chatter [-].
+
+    ``forces`` (n_steps, 2) are the applied forces at the control-interval ends, both
+    wheels pooled. A chatter near sqrt(2) means uncorrelated forces from step to step;
+    a smooth force (well below the control rate) gives a value near 0. No force: 0.
+    """
+    F = np.asarray(forces, dtype=np.float64)
+    rms = float(np.sqrt(np.mean(F * F))) if F.size else 0.0
+    step = float(np.sqrt(np.mean(np.diff(F, axis=0) ** 2))) if len(F) > 1 else 0.0
+    return {"force_rms": rms, "force_step_rms": step, "chatter": step / rms if rms > 0.0 else 0.0}
 
 
 def skipped(ctrl: Controller, episode: Episode) -> EpisodeResult:
@@ -176,11 +240,16 @@ def skipped(ctrl: Controller, episode: Episode) -> EpisodeResult:
 
 @dataclass(frozen=True)
 class Task:
-    """A picklable unit of work: one policy spec on a few episodes."""
+    """A picklable unit of work: one policy spec on a few episodes.
+
+    Time traces are kept for the ``trace_scenario``'s episodes of the ``trace_split``
+    (the PSD averages over them; a seed group records its first training seed only).
+    """
 
     policy: str  # spec, rebuilt with baselines.policies.make_policy on a worker
     episodes: tuple[Episode, ...]
-    trace_key: tuple[str, int] | None = None
+    trace_scenario: str | None = None
+    trace_split: str = "public"
 
 
 _CONTROLLERS: dict[str, Controller] = {}
@@ -195,21 +264,24 @@ def run_task(task: Task, controller: Controller | None = None) -> tuple[list[Epi
         ctrl = _CONTROLLERS[task.policy] = make_policy(task.policy)
     t0 = time.perf_counter()
     out = []
+    members = getattr(ctrl, "members", None) or ((None, ctrl),)
     for ep in task.episodes:
         if compatibility(ctrl, ep.scenario) is not None:
             out.append(skipped(ctrl, ep))
-        else:
-            out.append(run_episode(ctrl, ep, record=(ep.scenario.name, ep.seed) == task.trace_key))
+            continue
+        trace = ep.scenario.name == task.trace_scenario and ep.split == task.trace_split
+        for i, (train_seed, member) in enumerate(members):
+            out.append(run_episode(member, ep, record=trace and i == 0, policy=ctrl.name, train_seed=train_seed))
     return out, time.perf_counter() - t0
 
 
-def make_tasks(policies: Sequence[str], episodes: Sequence[Episode], trace_key: tuple[str, int] | None,
-               chunk: int) -> list[Task]:  # fmt: skip
+def make_tasks(policies: Sequence[str], episodes: Sequence[Episode], trace_scenario: str | None, chunk: int,
+               trace_split: str = "public") -> list[Task]:  # fmt: skip
     """Tasks of at most ``chunk`` episodes per policy (Dask overhead ~ms per task)."""
     tasks = []
     for pol in policies:
         for i in range(0, len(episodes), chunk):
-            tasks.append(Task(pol, tuple(episodes[i:i + chunk]), trace_key))
+            tasks.append(Task(pol, tuple(episodes[i:i + chunk]), trace_scenario, trace_split))
     return tasks
 
 

@@ -5,8 +5,9 @@
 
 Every policy drives every episode of the suite it can (same road and seed for all);
 the reference passive car always runs. Outputs in ``--out`` (see
-:mod:`baselines.report`): ``leaderboard.md``, ``leaderboard.csv``,
-``leaderboard.json``, ``scores.png``, ``psd.png``, ``traces.png``.
+:mod:`baselines.report`, :mod:`baselines.plots`): ``leaderboard.md``,
+``leaderboard.csv``, ``leaderboard.json``, ``improvement.csv``, ``scores.png``,
+``profiles.png``, ``psd.png``, ``traces.png``.
 
 Failure policy: the suite, every policy (model files are loaded) and the output
 directory are validated before any episode runs; all files are rendered in memory
@@ -40,7 +41,8 @@ from .suites import Suite, SuiteError, load_suite
 
 __all__ = ["LeaderboardError", "OUTPUT_FILES", "main", "run_leaderboard"]
 
-OUTPUT_FILES = ("leaderboard.md", "leaderboard.csv", "leaderboard.json", "scores.png", "psd.png", "traces.png")
+OUTPUT_FILES = ("leaderboard.md", "leaderboard.csv", "leaderboard.json", "improvement.csv", "scores.png",
+                "profiles.png", "psd.png", "traces.png")
 REFERENCE = "passive"
 
 
@@ -58,6 +60,30 @@ def _check_out(out: Path, overwrite: bool) -> None:
     if existing and not overwrite:
         raise LeaderboardError(f"--out {out} already holds a leaderboard ({', '.join(existing)}); "
                                f"pass --overwrite to replace it, or choose another --out")  # fmt: skip
+
+
+def _policy_meta(ctrl: Controller) -> dict[str, Any]:
+    """What a leaderboard records about a policy: tuned gains, a learned policy's training runs."""
+    out: dict[str, Any] = {}
+    members = getattr(ctrl, "members", None)
+    if members:
+        out["train_seeds"] = [s for s, _ in members]
+        out["training"] = [{k: m.config.get(k) for k in ("timesteps", "seed", "wall_time_s", "env_kwargs")}
+                           for _, m in members]  # fmt: skip
+    elif hasattr(ctrl, "config") and isinstance(ctrl.config, dict):
+        out["training"] = [{k: ctrl.config.get(k) for k in ("timesteps", "seed", "wall_time_s", "env_kwargs")}]
+    return out
+
+
+def check_episode_envs(suite: Suite, controllers: Sequence[Controller]) -> None:
+    """Every env a policy would drive on the suite, validated before any episode runs."""
+    for ctrl in controllers:
+        for sc in suite.scenarios:
+            if evaluate.compatibility(ctrl, sc) is None:
+                try:
+                    evaluate.check_env_kwargs(ctrl, sc)
+                except ValueError as exc:
+                    raise LeaderboardError(str(exc)) from None
 
 
 def _write_all(out: Path, files: dict[str, bytes]) -> None:
@@ -82,9 +108,8 @@ def run_leaderboard(suite: Suite, controllers: Sequence[Controller], *, client: 
     elif getattr(ctrl_by_name[REFERENCE], "design", None) is not None:
         raise LeaderboardError(f"policy name {REFERENCE!r} is reserved for the reference passive car")
     episodes = [e for sp in splits for e in suite.episodes(sp)]
-    trace_seed = suite.seeds["public"][0] if "public" in splits else suite.seeds[splits[0]][0]
-    trace_key = (suite.trace_scenario, trace_seed)
-    tasks = evaluate.make_tasks(list(spec_by_name.values()), episodes, trace_key, chunk)
+    trace_split = "public" if "public" in splits else splits[0]
+    tasks = evaluate.make_tasks(list(spec_by_name.values()), episodes, suite.trace_scenario, chunk, trace_split)
     by_spec = {spec_by_name[n]: c for n, c in ctrl_by_name.items()}
     bar = None
     if progress:
@@ -106,9 +131,10 @@ def run_leaderboard(suite: Suite, controllers: Sequence[Controller], *, client: 
                       for s in suite.scenarios],  # fmt: skip
         "seeds": {k: list(v) for k, v in suite.seeds.items() if k in splits},
         "reference": REFERENCE,
-        "trace_episode": {"scenario": trace_key[0], "seed": trace_key[1]},
-        "policies": [{"policy": c.name, "privileged": c.privileged, "description": c.description}
-                     for c in ctrl_by_name.values()],  # fmt: skip
+        "trace_episodes": {"scenario": suite.trace_scenario, "split": trace_split,
+                           "seeds": list(suite.seeds[trace_split])},
+        "policies": [{"policy": c.name, "privileged": c.privileged, "description": c.description,
+                      **_policy_meta(c)} for c in ctrl_by_name.values()],  # fmt: skip
     }
     return render(meta, results, ref, ctrl_by_name, [s.name for s in suite.scenarios], splits,
                   suite.trace_scenario, plots=plots)  # fmt: skip
@@ -119,8 +145,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap = OneLineArgumentParser(
         prog="python -m baselines.leaderboard",
         description="Score policies against the passive car on a benchmark suite of HalfCarRoad-v0 scenarios.",
-        epilog="policies: passive, skyhook[-onoff], groundhook[-onoff], hybrid[-onoff], lqr, lqr-preview, "
-        "ppo:PATH, sac:PATH, td3:PATH (a baselines.train output directory or model.zip), "
+        epilog="policies: passive, skyhook[-onoff], groundhook[-onoff], hybrid[-onoff] (tuned gains), lqr, "
+        "lqr-preview, mpc, lqr-ct, ppo:PATH, sac:PATH, td3:PATH (a baselines.train output directory or model.zip; "
+        "a glob such as ppo:runs/ppo-seed* scores the matching training seeds as one policy), "
         "nsga2-knee:PATH, nsga2-min-f1:PATH (an NSGA-II study directory or its extremes.csv). "
         "SB3 model files are pickles: load them only from trusted places. "
         "Exit status: 0 ok, 2 bad input, 1 failure while running (no files written).",
@@ -137,7 +164,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--split", choices=("all", "public", "held_out"), default="all",
                     help="seed sets to run (default: all; held-out results are reported separately)")
     ap.add_argument("--chunk", type=int_option("--chunk", 1), default=4, help="episodes per Dask task")
-    ap.add_argument("--no-plots", action="store_true", help="skip scores.png, psd.png, traces.png")
+    ap.add_argument("--no-plots", action="store_true", help="skip scores.png, profiles.png, psd.png, traces.png")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
@@ -150,6 +177,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise LeaderboardError(f"suite {suite.name!r} has no {splits[0]!r} seeds")
         specs = [s.strip() for s in args.policies.split(",") if s.strip()]
         controllers = make_policies(specs)
+        check_episode_envs(suite, controllers)
         out = Path(args.out)
         _check_out(out, args.overwrite)
     except (SuiteError, PolicyError, LeaderboardError) as exc:

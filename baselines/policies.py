@@ -6,16 +6,21 @@ Grammar of ``--policies``: comma-separated items ``NAME`` or ``NAME:PATH``.
 ``passive``            the env's passive design (default: centre of the design box)
 ``skyhook``            skyhook; semi-active: clipped continuous law (``-onoff``: on-off)
 ``groundhook``         groundhook (``groundhook-onoff``)
-``hybrid``             hybrid skyhook-groundhook, alpha = 0.7 (``hybrid-onoff``)
-``lqr``                LQR on the full state (privileged)
-``lqr-preview``        LQR + road and wheelbase preview (privileged)
+``hybrid``             hybrid skyhook-groundhook (``hybrid-onoff``)
+``lqr``                discrete LQR on the full state (privileged)
+``lqr-preview``        discrete LQR + road and wheelbase preview (privileged)
 ``nsga2-knee:PATH``    passive with the NSGA-II study's knee design (``extremes.csv``
 ``nsga2-min-f1:PATH``  or the study's output directory holding it); likewise min-f1
 ``ppo:PATH``           an SB3 model trained by ``baselines.train`` (PATH: its output
 ``sac:PATH``           directory or its ``model.zip``); likewise sac, td3
+``ppo:GLOB``           one policy trained with several seeds (``ppo:results/standard/models/ppo-seed*``):
+                       every match drives every episode; one row over all of them
+``lqr-ct``             the continuous-time LQR gain held at the control step (reference)
+``mpc``                preview MPC with force and travel constraints, OSQP (privileged)
 =====================  ==================================================================
 
-Everything is loaded when the spec is parsed, so a missing or corrupt file fails
+Classical controllers use their tuned gains for the scenario's actuator mode
+(``baselines/tuned/*.yaml``). Everything is loaded when the spec is parsed, so a missing or corrupt file fails
 before any episode runs. SB3 model files are pickles: load them only from trusted
 places.
 """
@@ -23,6 +28,7 @@ places.
 from __future__ import annotations
 
 import csv
+import glob
 import re
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -35,10 +41,12 @@ from halfcar_env.envs.config import space_options
 from halfcar_env.params import DESIGN_NAMES, as_design_array
 
 from .controllers import Controller, Groundhook, Hybrid, Passive, Skyhook
-from .lqr import LQR, PreviewLQR
+from .lqr import LQR, ContinuousLQR, PreviewLQR
+from .mpc import MPC
 from .runs import locate_run
 
-__all__ = ["CLASSICAL", "LEARNED", "LearnedPolicy", "PolicyError", "load_study_design", "make_policies", "make_policy"]
+__all__ = ["CLASSICAL", "LEARNED", "LearnedPolicy", "PolicyError", "SeedGroup", "load_study_design", "make_policies",
+           "make_policy"]
 
 
 class PolicyError(ValueError):
@@ -55,6 +63,8 @@ CLASSICAL: dict[str, Callable[[], Controller]] = {
     "hybrid-onoff": lambda: Hybrid(law="onoff", name="hybrid-onoff"),
     "lqr": LQR,
     "lqr-preview": PreviewLQR,
+    "lqr-ct": ContinuousLQR,
+    "mpc": MPC,
 }
 LEARNED = ("ppo", "sac", "td3")
 STUDY = {"nsga2-knee": "knee", "nsga2-min-f1": "min-f1"}
@@ -152,8 +162,58 @@ class LearnedPolicy(Controller):
         return np.clip((obs - mean) / np.sqrt(var + eps), -clip, clip).astype(np.float32)
 
     def act(self, observation: NDArray[np.floating], info: Mapping[str, Any]) -> NDArray[np.float32]:
-        action, _ = self.model.predict(self.normalise(observation), deterministic=True)
-        return np.clip(np.asarray(action, dtype=np.float32).reshape(2), -1.0, 1.0)
+        """The deterministic action: SB3's ``predict`` without its per-call overhead (same numbers)."""
+        import torch
+
+        policy = self.model.policy
+        with torch.no_grad():
+            action = policy._predict(torch.as_tensor(self.normalise(observation)[None]), deterministic=True)
+        a = action.cpu().numpy().reshape(1, 2)
+        a = policy.unscale_action(a) if policy.squash_output else np.clip(a, -1.0, 1.0)
+        return np.clip(np.asarray(a, dtype=np.float32).reshape(2), -1.0, 1.0)
+
+
+class SeedGroup(Controller):
+    """One learned policy trained with several seeds, scored as one leaderboard row.
+
+    Every member drives every episode (:func:`baselines.evaluate.run_task`); the row
+    aggregates over episodes and training seeds, and its bootstrap resamples both.
+    The members must share the training env (the scenarios they can drive).
+    """
+
+    def __init__(self, name: str, members: list[LearnedPolicy]) -> None:
+        super().__init__()
+        self.name = name
+        seeds = [m.config.get("seed") for m in members]
+        if any(not isinstance(s, int) for s in seeds) or len(set(seeds)) != len(seeds):
+            raise PolicyError(f"{name}: the matched runs need distinct integer training seeds in config.json, "
+                              f"got {seeds}")  # fmt: skip
+        envs = {repr(sorted(m.required_env().items())) for m in members}
+        if len(envs) > 1 or len({m.algo for m in members}) > 1:
+            raise PolicyError(f"{name}: the matched runs were trained on different envs or algorithms")
+        order = sorted(range(len(members)), key=lambda i: int(seeds[i]))  # type: ignore[arg-type]
+        self.members: tuple[tuple[int, LearnedPolicy], ...] = tuple((int(seeds[i]), members[i]) for i in order)  # type: ignore[arg-type]
+        first = self.members[0][1]
+        self.actuators, self.observation, self.privileged = first.actuators, first.observation, first.privileged
+        steps = {m.config.get("timesteps") for m in members}
+        self.description = (f"{first.algo.upper()} ({'/'.join(map(str, sorted(steps, key=str)))} steps, "
+                            f"seeds {', '.join(str(s) for s, _ in self.members)})")  # fmt: skip
+
+    def required_env(self) -> dict[str, Any]:
+        return self.members[0][1].required_env()
+
+    def act(self, observation: NDArray[np.floating], info: Mapping[str, Any]) -> NDArray[np.float32]:
+        raise TypeError(f"{self.name} is a group of training seeds: run its members")
+
+
+def _learned(name: str, arg: str, spec: str) -> Controller:
+    """A learned policy, or a :class:`SeedGroup` when PATH is a glob pattern."""
+    if not glob.has_magic(arg):
+        return LearnedPolicy(name, arg, name=spec)
+    paths = sorted(glob.glob(arg))
+    if not paths:
+        raise PolicyError(f"{name}: no training runs match {arg!r}")
+    return SeedGroup(spec, [LearnedPolicy(name, p, name=f"{name}:{p}") for p in paths])
 
 
 def _load_learned(algo: str, path: Path) -> tuple[Any, Any, dict[str, Any], Path]:
@@ -164,6 +224,9 @@ def _load_learned(algo: str, path: Path) -> tuple[Any, Any, dict[str, Any], Path
     import pickle
 
     import stable_baselines3 as sb3
+    import torch
+
+    torch.set_num_threads(1)  # one small MLP per step: threads cost more than they give
 
     try:
         run = locate_run(algo, path)
@@ -206,7 +269,7 @@ def make_policy(spec: str) -> Controller:
             raise PolicyError(f"policy {name!r} needs a path: {name}:PATH")
         if name in STUDY:
             return Passive(load_study_design(arg, STUDY[name]), name=spec)
-        return LearnedPolicy(name, arg, name=spec)
+        return _learned(name, arg, spec)
     known = sorted(CLASSICAL) + [f"{n}:PATH" for n in (*LEARNED, *STUDY)]
     raise PolicyError(f"unknown policy {name!r}; known policies: {', '.join(known)}")
 

@@ -9,7 +9,7 @@ A suite file (``baselines/suites/<name>.yaml``)::
       segment_length: 100.0 # [m] per road class letter
       actuator: active
       observation: sensors
-    scenarios:              # each: name, road_classes, speed [m/s], any env kwarg
+    scenarios:              # each: name, road_classes, speed [m/s] (or speed_profile), any env kwarg
       - {name: C-24, road_classes: C, speed: 24.4}
     seeds:
       public: [0, 1, 2]     # road seed = env reset seed
@@ -18,7 +18,9 @@ A suite file (``baselines/suites/<name>.yaml``)::
 
 An episode is (scenario, seed): the road is ``Road.iso8608(road_classes,
 segment_length, seed)``, passed to ``env.reset(seed=seed, options={"road": ...})``,
-so every policy meets exactly the same road.
+so every policy meets exactly the same road. A scenario with a ``speed_profile``
+drives it instead of a constant ``speed``; its ``road_events``, ``randomize`` and
+sensor options act as in ``gym.make`` (the draws come from the reset seed).
 """
 
 from __future__ import annotations
@@ -32,6 +34,8 @@ from typing import Any
 import yaml
 
 from halfcar_env.envs.config import EnvConfig, scenario_options
+from halfcar_env.road.speed import SpeedProfile
+from halfcar_env.util.cli import one_line
 
 __all__ = ["SUITE_DIR", "Episode", "Scenario", "Suite", "SuiteError", "load_suite"]
 
@@ -54,7 +58,7 @@ class Scenario:
 
     name: str
     road_classes: str
-    speed: float  # [m/s]
+    speed: float | SpeedProfile  # [m/s], or the speed profile the episodes drive
     segment_length: float | tuple[float, ...]  # [m] per class letter
     actuator: str
     observation: str
@@ -63,6 +67,11 @@ class Scenario:
     def kwargs(self) -> dict[str, Any]:
         """Env kwargs for ``gym.make("HalfCarRoad-v0", **kwargs)``."""
         return dict(self.env_kwargs)
+
+    @property
+    def has_events(self) -> bool:
+        """Whether the road carries deterministic events (bumps, potholes, kerbs...)."""
+        return bool(dict(self.env_kwargs).get("road_events"))
 
 
 @dataclass(frozen=True)
@@ -114,9 +123,12 @@ def _scenario(path: str, i: int, raw: Any, defaults: Mapping[str, Any]) -> Scena
     if not isinstance(name, str) or not name or "/" in name:
         raise _fail(path, f"scenarios[{i}] needs a non-empty 'name' without '/', got {name!r}")
     kw = {**defaults, **{k: v for k, v in raw.items() if k != "name"}}
-    for key in ("road_classes", "speed", "segment_length"):
+    for key in ("road_classes", "segment_length"):
         if key not in kw:
             raise _fail(path, f"scenario {name!r} has no {key!r} (set it there or in defaults)")
+    if ("speed" in kw) == ("speed_profile" in kw):
+        raise _fail(path, f"scenario {name!r} needs exactly one of 'speed' and 'speed_profile' "
+                          f"(set it there or in defaults)")  # fmt: skip
     kw.setdefault("actuator", "active")
     kw.setdefault("observation", "sensors")
     kw["mode"] = "control"
@@ -124,7 +136,7 @@ def _scenario(path: str, i: int, raw: Any, defaults: Mapping[str, Any]) -> Scena
         cfg = EnvConfig.from_kwargs(**kw)
     except ValueError as exc:
         raise _fail(path, f"scenario {name!r}: {exc}") from None
-    return Scenario(name=name, road_classes=cfg.road_classes, speed=cfg.speed, segment_length=cfg.segment_length,
+    return Scenario(name=name, road_classes=cfg.road_classes, speed=cfg.drive_speed, segment_length=cfg.segment_length,
                     actuator=cfg.actuator, observation=cfg.observation,
                     env_kwargs=tuple(sorted(kw.items())))  # fmt: skip
 
@@ -168,7 +180,7 @@ def load_suite(name_or_path: str | Path) -> Suite:
     try:
         raw = yaml.safe_load(data)
     except yaml.YAMLError as exc:
-        raise _fail(path, f"not valid YAML: {exc}") from None
+        raise _fail(path, f"not valid YAML: {one_line(exc)}") from None
     if not isinstance(raw, Mapping):
         raise _fail(path, "the top level must be a mapping with suite, version, scenarios and seeds")
     unknown = set(raw) - _TOP_KEYS

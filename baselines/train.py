@@ -22,6 +22,7 @@ from __future__ import annotations
 import ast
 import json
 import platform
+import shutil
 import sys
 import time
 from collections.abc import Mapping, Sequence
@@ -34,11 +35,12 @@ import yaml
 __all__ = ["ALGOS", "HYPERPARAM_DIR", "TrainConfig", "load_hyperparams", "main", "parse_env_kwargs", "train"]
 
 from halfcar_env import ENV_ID
-from halfcar_env.util.cli import OneLineArgumentParser, int_option
+from halfcar_env.util.cli import OneLineArgumentParser, int_option, one_line
 from halfcar_env.util.io import OutputDirectoryError, check_output_path, remove_leftovers, write_file_set
-from halfcar_env.util.lock import OutputLock, OutputLockedError
+from halfcar_env.util.lock import LOCK_NAME, OutputLock, OutputLockedError
 from halfcar_env.util.memory import check_memory
 from halfcar_env.util.validate import choice, integer
+
 HYPERPARAM_DIR = Path(__file__).resolve().parent / "hyperparams"
 ALGOS = ("ppo", "sac", "td3")
 # rl-zoo3 keys that configure the run rather than the algorithm's constructor.
@@ -99,7 +101,7 @@ def load_hyperparams(algo: str, path: str | Path | None = None) -> tuple[dict[st
     except OSError as exc:
         raise ValueError(f"cannot read hyperparameter file {p}: {exc.strerror or exc}") from None
     except yaml.YAMLError as exc:
-        raise ValueError(f"hyperparameter file {p} is not valid YAML: {exc}") from None
+        raise ValueError(f"hyperparameter file {p} is not valid YAML: {one_line(exc)}") from None
     if not isinstance(raw, Mapping) or not isinstance(raw.get(ENV_ID), Mapping):
         raise ValueError(f"hyperparameter file {p} has no mapping entry {ENV_ID!r}")
     return dict(raw[ENV_ID]), str(p)
@@ -210,8 +212,8 @@ def train(cfg: TrainConfig, out: str | Path, *, progress_bar: bool = True, tenso
             files = _train_files(cfg, path, progress_bar=progress_bar, tensorboard=tensorboard, verbose=verbose)
             write_file_set(path, files, remove=OUTPUT_FILES)
     except BaseException:
-        if created and not any(path.iterdir()):
-            path.rmdir()
+        if created and {p.name for p in path.iterdir()} <= {LOCK_NAME}:  # a failed run into a new directory
+            shutil.rmtree(path, ignore_errors=True)
         raise
     return path
 

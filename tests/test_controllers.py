@@ -1,4 +1,4 @@
-"""Controllers: LQR gains, semi-active realisation, and closed-loop performance on the quick suite."""
+"""Controllers: LQR gains, tuned gains, semi-active realisation, and closed-loop performance on the quick suite."""
 
 from __future__ import annotations
 
@@ -7,8 +7,18 @@ import pytest
 import scipy.linalg
 
 import halfcar_env as hc
-from baselines.controllers import ControlContext, Groundhook, Measured, Passive, Skyhook, measure, semi_active_action
-from baselines.lqr import LQR, LQRWeights, PreviewLQR, design_lqr, preview_kernels
+from baselines.controllers import (
+    ControlContext,
+    Groundhook,
+    Hybrid,
+    Measured,
+    Passive,
+    Skyhook,
+    measure,
+    semi_active_action,
+    tuned_gains,
+)
+from baselines.lqr import LQR, LQRWeights, PreviewLQR, design_lqr
 from baselines.policies import PolicyError, load_study_design, make_policy
 
 DESIGNS = [hc.DEFAULT_DESIGN, *[np.array(d) for d in hc.PAPER_DESIGNS.values()]]
@@ -52,15 +62,6 @@ def test_lqr_riccati_solution_matches_scipy() -> None:
     assert not np.allclose(g0.K, g.K)
 
 
-def test_preview_kernels_reduce_to_lqr_without_horizon() -> None:
-    """With no known road ahead the preview feed-forward equals the LQR road gain."""
-    g = design_lqr(hc.DEFAULT_DESIGN)
-    k = preview_kernels(g, 0.0, 0.0, 0.005)
-    np.testing.assert_allclose(k.tail_front, g.K_road[:, 0], rtol=1e-10)
-    np.testing.assert_allclose(k.tail_rear, g.K_road[:, 1], rtol=1e-10)
-    np.testing.assert_array_equal(k.W_front, 0.0)
-
-
 def test_lqr_weights_reject_bad_values() -> None:
     with pytest.raises(ValueError, match="force"):
         LQRWeights(force=0.0)
@@ -89,8 +90,40 @@ def test_skyhook_and_groundhook_signs() -> None:
     m = Measured(body_velocity=np.array([0.1, -0.1]), wheel_velocity=np.array([1.0, -1.0]),
                  deflection_rate=np.array([-0.9, 0.9]))  # fmt: skip
     # body moving up -> push it down (negative extension force); wheel up -> push wheel down
-    assert np.all(np.sign(Skyhook().desired_force(m)) == [-1, 1])
-    assert np.all(np.sign(Groundhook().desired_force(m)) == [1, -1])
+    assert np.all(np.sign(Skyhook(c_sky=20_000.0).desired_force(m)) == [-1, 1])
+    assert np.all(np.sign(Groundhook(c_gnd=1_000.0).desired_force(m)) == [1, -1])
+
+
+def _damping(a: np.ndarray, ctx: ControlContext) -> np.ndarray:
+    return ctx.config.c_min + (a.astype(np.float64) + 1.0) / 2.0 * (ctx.config.c_max - ctx.config.c_min)
+
+
+def test_controllers_read_the_tuned_gains_of_the_mode() -> None:
+    """The spec ``skyhook`` means the tuned gains of the scenario's actuator mode (and law)."""
+    sky = Skyhook()
+    assert sky.gains == tuned_gains("skyhook", "active")
+    sky.reset(ControlContext.from_options(actuator="semi_active"))
+    assert sky.gains == tuned_gains("skyhook", "semi_active")
+    onoff = Hybrid(law="onoff")
+    onoff.reset(ControlContext.from_options(actuator="semi_active"))
+    assert onoff.gains == tuned_gains("hybrid", "semi_active_onoff")
+    assert Skyhook(c_sky=123.0).gains["c_sky"] == 123.0  # explicit gains win
+
+
+@pytest.mark.parametrize("law", ["continuous", "onoff"])
+def test_law_switched_off_is_the_passive_damper(law: str) -> None:
+    """All gains 0 and base_damping 1: the semi-active damper holds the passive design's c_f, c_r."""
+    ctx = ControlContext.from_options(actuator="semi_active")
+    h = Hybrid(alpha=0.5, c_sky=0.0, c_gnd=0.0, base_damping=1.0, law=law)
+    h.reset(ctx)
+    obs = np.random.default_rng(0).normal(size=11).astype(np.float32)
+    np.testing.assert_allclose(_damping(h.act(obs, {}), ctx), [hc.DEFAULT_DESIGN[3], hc.DEFAULT_DESIGN[5]], rtol=1e-5)
+    # the textbook on-off law (base 0) is c_max while dissipative, else c_min
+    sky = Skyhook(c_sky=1e4, base_damping=0.0, law="onoff")
+    sky.reset(ctx)
+    m = measure(obs, {}, ctx)
+    want = np.where(-m.body_velocity * m.deflection_rate < 0, ctx.config.c_max, ctx.config.c_min)
+    np.testing.assert_allclose(_damping(sky.act(obs, {}), ctx), want, rtol=1e-5)
 
 
 def test_passive_semi_active_holds_design_damping() -> None:

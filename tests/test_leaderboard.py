@@ -7,12 +7,10 @@ import json
 import math
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 import halfcar_env
 from baselines.leaderboard import OUTPUT_FILES, main
-from baselines.report import iqm
 from baselines.suites import SuiteError, load_suite
 
 # A two-episode suite keeps the CLI tests fast; the quick suite is exercised once.
@@ -55,6 +53,14 @@ def test_quick_suite_outputs(tmp_path: Path, capsys) -> None:
         assert float(r["seat_acc_rms"]) > 0 and math.isfinite(float(r["score"]))
         assert int(r["n_episodes"]) == 9
     assert float(rows[0]["score"]) == 1.0
+    for r in rows:  # tuned, no classical controller is worse than the passive car
+        assert float(r["score"]) <= 1.0 + 1e-12, r["policy"]
+        assert 0.0 <= float(r["chatter"]) < 1.5 and float(r["force_rms"]) >= 0.0
+    imp = list(csv.DictReader((out / "improvement.csv").open()))
+    assert len(imp) == 5 * 4  # every ordered pair
+    p = {(r["policy"], r["other"]): float(r["p_improvement"]) for r in imp}
+    assert p[("lqr", "passive")] == 1.0 and p[("passive", "lqr")] == 0.0
+    assert all(abs(p[(a, b)] + p[(b, a)] - 1.0) < 1e-3 for a, b in p)  # P(X<Y) + P(Y<X) = 1 without ties
     doc = json.loads((out / "leaderboard.json").read_text())
     assert doc["suite"] == "quick" and doc["suite_version"] == load_suite("quick").version
     assert doc["package_version"] == halfcar_env.__version__
@@ -96,9 +102,21 @@ def test_dask_matches_in_process(tmp_path: Path, tiny_suite: Path, capsys) -> No
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
 
 
-def test_iqm_and_scores() -> None:
-    x = np.array([0.0, 1.0, 2.0, 3.0, 100.0, -100.0, 1.5, 2.5])
-    assert iqm(x) == pytest.approx(np.mean([1.0, 1.5, 2.0, 2.5]))
+def test_ci_is_stratified_by_scenario(tmp_path: Path, capsys) -> None:
+    """The score CI is the stratified bootstrap (scenarios are strata) of the per-episode scores."""
+    out = tmp_path / "lb"
+    assert _run(["--suite", "quick", "--policies", "skyhook", "--out", str(out), "--no-plots", "--split", "public"],
+                capsys)[0] == 0  # fmt: skip
+    doc = json.loads((out / "leaderboard.json").read_text())
+    ref = {(e["scenario"], e["seed"]): e["metrics"] for e in doc["episodes"] if e["policy"] == "passive"}
+    eps = [e for e in doc["episodes"] if e["policy"] == "skyhook"]
+    from baselines.report import paper_ratio
+    from baselines.stats import stratified_ci
+
+    x = [paper_ratio(e["metrics"], ref[(e["scenario"], e["seed"])]) for e in eps]
+    row = next(r for r in doc["splits"]["public"] if r["policy"] == "skyhook")["scores"]["score"]
+    assert (row["iqm"], row["ci_low"], row["ci_high"]) == stratified_ci(x, [e["scenario"] for e in eps])
+    assert row["ci_low"] < row["iqm"] < row["ci_high"]
 
 
 # ---------------------------------------------------------------- bad input

@@ -52,6 +52,41 @@ def ppo_dir(tmp_path_factory) -> Path:
     return d / "run"
 
 
+@pytest.fixture(scope="module")
+def ppo_seed2(ppo_dir: Path) -> Path:
+    """A second training seed next to ``ppo_dir`` (run1 is seed 1, run2 seed 2)."""
+    hp = ppo_dir.parent / "hp.yml"
+    code = train.main(["--algo", "ppo", "--timesteps", "256", "--seed", "2", "--out", str(ppo_dir.parent / "run2"),
+                       "--hyperparams", str(hp), "--no-progress",
+                       "--env-kwargs", "road_classes=C", "segment_length=30.0"])  # fmt: skip
+    assert code == 0
+    return ppo_dir.parent / "run2"
+
+
+def test_training_seeds_are_one_row(ppo_dir: Path, ppo_seed2: Path, tmp_path: Path) -> None:
+    """``ppo:DIR/run*`` expands to the training seeds: every seed drives every episode, one row."""
+    suite = tmp_path / "tiny.yaml"
+    suite.write_text(TINY)
+    out = tmp_path / "lb"
+    spec = f"ppo:{ppo_dir.parent}/run*"
+    code = leaderboard(["--suite", str(suite), "--policies", f"{spec},ppo:{ppo_dir}", "--out", str(out),
+                        "--no-progress", "--no-plots"])  # fmt: skip
+    assert code == 0
+    rows = {r["policy"]: r for r in csv.DictReader((out / "leaderboard.csv").open())}
+    group = rows[spec]
+    assert rows[f"ppo:{ppo_dir}"]["n_episodes"] == "2"
+    assert group["train_seeds"] == "1 2" and group["n_episodes"] == "4"  # 2 roads x 2 seeds
+    doc = json.loads((out / "leaderboard.json").read_text())
+    mine = [e for e in doc["episodes"] if e["policy"] == spec and e["metrics"]]
+    assert sorted((e["train_seed"], e["seed"]) for e in mine) == [(1, 0), (1, 1), (2, 0), (2, 1)]
+    # the seed-1 member drives exactly like the single seed-1 model
+    solo = {e["seed"]: e["metrics"] for e in doc["episodes"] if e["policy"] == f"ppo:{ppo_dir}" and e["metrics"]}
+    assert all(e["metrics"] == solo[e["seed"]] for e in mine if e["train_seed"] == 1)
+    assert "seeds 1, 2" in next(p["description"] for p in doc["policies"] if p["policy"] == spec)
+    with pytest.raises(PolicyError, match="no training runs match"):
+        make_policy(f"ppo:{tmp_path}/nothing*")
+
+
 def test_training_saves_model_statistics_and_config(ppo_dir: Path) -> None:
     for name in ("model.zip", "vecnormalize.pkl", "config.json"):
         assert (ppo_dir / name).stat().st_size > 0

@@ -1,0 +1,62 @@
+"""The committed reference leaderboard (results/standard/): complete, consistent, and reproducible."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import pytest
+
+from baselines.suites import load_suite
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "results" / "standard"
+LEARNED = ("ppo", "sac", "td3")
+
+
+def _doc() -> dict:
+    return json.loads((RESULTS / "leaderboard.json").read_text())
+
+
+def test_committed_leaderboard_is_complete() -> None:
+    doc = _doc()
+    suite = load_suite("standard")
+    assert (doc["suite"], doc["suite_version"], doc["suite_sha256"]) == ("standard", suite.version, suite.sha256)
+    rows = {r["policy"]: r for r in csv.DictReader((RESULTS / "leaderboard.csv").open())}
+    for algo in LEARNED:
+        spec = f"{algo}:results/standard/models/{algo}-seed*"
+        row = rows[spec]
+        seeds = [int(s) for s in row["train_seeds"].split()]
+        assert len(seeds) >= 3
+        for s in seeds:
+            model = RESULTS / "models" / f"{algo}-seed{s}"
+            assert all((model / f).is_file() for f in ("model.zip", "vecnormalize.pkl", "config.json"))
+            assert (model / "model.zip").stat().st_size < 1_500_000  # small enough to commit
+        assert float(row["score_ci_high"]) < 1.0 and float(row["held_out_score_ci_high"]) < 1.0  # beats passive
+    for name in ("skyhook", "groundhook", "hybrid", "lqr", "lqr-preview", "mpc"):
+        assert float(rows[name]["score"]) <= 1.0 and float(rows[name]["held_out_score"]) <= 1.0
+    # the MPC: at least as good as lqr-preview (within 2 %) with no more travel-limit hits
+    mpc, prev = rows["mpc"], rows["lqr-preview"]
+    assert float(mpc["score"]) <= 1.02 * float(prev["score"])
+    assert float(mpc["travel_limit_hits"]) <= float(prev["travel_limit_hits"])
+    timing = next(r for r in doc["splits"]["public"] if r["policy"] == "mpc")["timing_ms"]
+    assert timing["solve_ms_mean"] > 0.0
+
+
+@pytest.mark.slow
+def test_committed_model_rescores_to_its_committed_figures(tmp_path: Path) -> None:
+    """`--policies ppo:results/standard/models/ppo-seed0` reproduces the seed-0 episodes of the group exactly."""
+    from baselines.evaluate import run_episode
+    from baselines.policies import make_policy
+
+    doc = _doc()
+    group = "ppo:results/standard/models/ppo-seed*"
+    committed = {(e["scenario"], e["seed"], e["split"]): e["metrics"] for e in doc["episodes"]
+                 if e["policy"] == group and e.get("train_seed") == 0 and e["metrics"]}  # fmt: skip
+    policy = make_policy(f"ppo:{RESULTS / 'models' / 'ppo-seed0'}")
+    suite = load_suite("standard")
+    episodes = [e for e in suite.episodes() if (e.scenario.name, e.seed, e.split) in committed]
+    chosen = [e for e in episodes if e.scenario.name == "ABC-24-active"][:2] + [episodes[-1]]  # public and held-out
+    for ep in chosen:
+        assert run_episode(policy, ep).metrics == committed[(ep.scenario.name, ep.seed, ep.split)], ep.key
