@@ -6,6 +6,9 @@ Run:  .venv/bin/python benchmarks/bench_core.py
 
 Every figure is a ratio against a baseline measured side by side in this process,
 because the machine is shared and noisy. Each timing is the best of several repeats.
+On a machine loaded by other CPU-bound processes, ``NUMBA_NUM_THREADS=1`` gives the
+per-core ratios: a short parallel call (the spectral oracle's, about 0.3 ms of work)
+can otherwise wait whole scheduler slices for its second thread.
 """
 
 from __future__ import annotations

@@ -46,7 +46,7 @@ from .params import DESIGN_LOWER, DESIGN_UPPER, SPEED_RANGE, VehicleParams, as_d
 from .quadrature import resonance_gauss_grid
 from .road.iso8608 import DEFAULT_BAND, ISO8608_LIMITS, ROAD_CLASSES, check_band, psd_displacement
 from .road.speed import SpeedProfile
-from .util.validate import integer, positive, real
+from .util.validate import Range, integer, real
 
 
 @lru_cache(maxsize=16)
@@ -65,6 +65,11 @@ def _log_gauss_grid(n_lo: float, n_hi: float, panels: int, order: int) -> tuple[
     return n, weights
 
 
+#: Plausible G_d(n0) [m^3] given as a number (class A's mean is 1.6e-5, H's 0.26); outside it the
+#: objectives underflow to 0 or overflow.
+GD_RANGE = Range(1e-9, 10.0, "m^3", low_inclusive=True)
+
+
 def resolve_class_level(road_class: str | float, level: str = "mean") -> float:
     """G_d(n0) [m^3] of an ISO 8608 class letter, or a value given directly."""
     if isinstance(road_class, str):
@@ -78,7 +83,7 @@ def resolve_class_level(road_class: str | float, level: str = "mean") -> float:
         if value is None:
             raise ValueError(f"ISO 8608 class {key} has no {level} limit")
         return float(value)
-    return positive("G_d(n0)", road_class, "m^3")
+    return real("road_class G_d(n0)", road_class, GD_RANGE)
 
 
 def _refuse_profile(speed: Any) -> None:

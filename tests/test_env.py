@@ -255,7 +255,7 @@ def test_python_list_and_float64_actions() -> None:
         ({"observation": "pixels"}, "observation must be one of"),
         ({"control_dt": 0.0105}, "integer multiple"),
         ({"dt": -1e-3}, r"dt must be a finite number in \[1e-06, 0.1\] s"),
-        ({"max_force": 0.0}, r"max_force must be a finite number in \(0, 100000\] N"),
+        ({"max_force": 0.0}, r"max_force must be a finite number in \[0.001, 100000\] N"),
         ({"c_min": 900.0, "c_max": 800.0}, "c_max .* must be greater than c_min"),
         ({"actuator_lag": -0.1}, r"actuator_lag must be a finite number in \[0, 10\] s"),
         ({"actuator_delay": 1.5}, "actuator_delay must be an int >= 0 and <= 1000"),

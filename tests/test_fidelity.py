@@ -292,6 +292,22 @@ def test_closed_loop_lqr_matches_simulation() -> None:
     np.testing.assert_allclose(sim[:7], expected[:7], rtol=0.02)  # measured < 0.7 %
 
 
+def test_lyapunov_feedback_of_the_deflection_rate_is_a_damper() -> None:
+    """u = -c d(travel)/dt at each axle is the passive car with c more damping (sign and path of the feedback)."""
+    c = 1500.0
+    K = np.zeros((2, 10))
+    K[0, [6, 7, 8]] = c * np.array([1.0, -P.a, -1.0])
+    K[1, [6, 7, 9]] = c * np.array([1.0, P.b, -1.0])
+    x = hc.DEFAULT_DESIGN
+    stiffer = x + np.array([0.0, 0.0, 0.0, c, 0.0, c])
+    for road in ("white", "ou"):
+        got = ly.stationary_rms(x, "C", 24.4, gain=K, road=road)[0]
+        np.testing.assert_allclose(got[:5], ly.stationary_rms(stiffer, "C", 24.4, road=road)[0][:5], rtol=1e-9)
+    # a first-order actuator lag -> 0 is the instantaneous force
+    lagged = ly.stationary_rms(x, "C", 24.4, gain=K, actuator_lag=1e-6)[0]
+    np.testing.assert_allclose(lagged, ly.stationary_rms(x, "C", 24.4, gain=K)[0], rtol=1e-4)
+
+
 def test_lyapunov_bad_input() -> None:
     x = hc.DEFAULT_DESIGN
     with pytest.raises(ValueError, match="waviness"):

@@ -1,6 +1,7 @@
 """Imports only point down the layer picture (ARCHITECTURE.md), package by package.
 
     util  <-  params  <-  road, model  <-  kernels  <-  simulate, spectral, metrics  <-  envs
+                          model <- quadrature <- spectral <- lyapunov (the oracles)
                                                                                      <-  nsga2_study, baselines
 
 ``kernels/`` and ``road/`` import nothing from ``envs/``; nothing below ``envs/``
@@ -28,6 +29,8 @@ LAYERS: dict[str, set[str]] = {
     "simulate.py": {"spectral", "envs", "sb3"},
     "spectral.py": {"simulate", "envs", "sb3"},
     "metrics.py": {"simulate", "spectral", "kernels", "envs", "sb3"},
+    "quadrature.py": {"road", "kernels", "simulate", "spectral", "metrics", "lyapunov", "envs", "sb3"},
+    "lyapunov.py": {"kernels", "simulate", "metrics", "envs", "sb3"},  # an oracle beside spectral
 }
 BELOW_ENVS = list(LAYERS)
 

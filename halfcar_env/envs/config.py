@@ -34,7 +34,7 @@ from ..road.iso8608 import check_classes, check_segment_lengths
 from ..road.lead_in import check_run_in
 from ..road.speed import top_speed
 from ..simulate import PAPER_SPEED, check_time_step
-from ..util.validate import MAX_SEED, Range, choice, flag, integer, real, seed
+from ..util.validate import MAX_SEED, Range, choice, flag, integer, real, seed, shown
 from .episode import NOISE_RANGE, check_events, check_randomize, events_road, extreme_params, with_events
 from .observations import OBS_BOUND, OBSERVATIONS, PREVIEW_SCALE, SENSOR_SCALES
 from .rewards import DEFAULT_REWARD_WEIGHTS, REWARD_SCALES
@@ -61,7 +61,7 @@ RESET_OPTIONS: Final[tuple[str, ...]] = ("road", "seed", "road_classes", "segmen
 # Plausible ranges of the options (README "Guarantees"); outside them -> ValueError.
 PREVIEW_RANGE: Final[Range] = Range(0.0, 100.0, "m", low_inclusive=True)
 CONTROL_DT_RANGE: Final[Range] = Range(1e-6, 1.0, "s", low_inclusive=True)
-FORCE_RANGE: Final[Range] = Range(0.0, 1e5, "N")
+FORCE_RANGE: Final[Range] = Range(1e-3, 1e5, "N", low_inclusive=True)  # below ~1e-154 N, w / max_force**2 overflows
 DAMPING_RANGE: Final[Range] = Range(0.0, 1e5, "N s/m", low_inclusive=True)
 LAG_RANGE: Final[Range] = Range(0.0, 10.0, "s", low_inclusive=True)
 WEIGHT_RANGE: Final[Range] = Range(0.0, 1e6, "", low_inclusive=True)
@@ -388,10 +388,10 @@ def _params(value: Any) -> VehicleParams:
 
 
 def _reward_weights(mode: str, value: Any) -> tuple[float, ...]:
-    w = value or {}
+    w = {} if value is None else value
     keys = ", ".join(DEFAULT_REWARD_WEIGHTS)
     if not isinstance(w, Mapping):
-        raise ValueError(f"reward_weights must be a dict with keys {keys}, got {w!r}")
+        raise ValueError(f"reward_weights must be a dict with keys {keys}, got {shown(w)}")
     bad = sorted(set(w) - set(DEFAULT_REWARD_WEIGHTS), key=str)
     if bad:
         raise ValueError(f"unknown reward_weights key(s) {bad}; valid keys are {keys}")
@@ -406,10 +406,12 @@ def _reward_weights(mode: str, value: Any) -> tuple[float, ...]:
 
 def parse_reset_options(options: Mapping[str, Any] | None, cfg: EnvConfig) -> dict[str, Any]:
     """Validate ``reset(options=...)``; they apply to the episode this reset starts."""
-    if not options:
+    if options is None:
         return {}
     if not isinstance(options, Mapping):
-        raise ValueError(f"options must be a dict with keys among {', '.join(RESET_OPTIONS)}, got {options!r}")
+        raise ValueError(f"options must be a dict with keys among {', '.join(RESET_OPTIONS)}, got {shown(options)}")
+    if not options:
+        return {}
     bad = sorted(set(options) - set(RESET_OPTIONS), key=str)
     if bad:
         raise ValueError(f"unknown reset option(s) {bad}; valid options are {', '.join(RESET_OPTIONS)}")

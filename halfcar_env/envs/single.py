@@ -7,7 +7,6 @@ envs/config.py's, shared with the native vector env, so both run the same code p
 
 from __future__ import annotations
 
-import reprlib
 from dataclasses import replace
 from typing import Any
 
@@ -20,6 +19,7 @@ from ..kernels import layout as L
 from ..params import DEFAULT_DESIGN, design_from_unit
 from ..road import DEFAULT_BAND, Road, SpeedProfile
 from ..simulate import evaluate_designs
+from ..util.validate import shown
 from .config import (
     EnvConfig,
     arguments_table,
@@ -390,7 +390,7 @@ def as_action(action: ArrayLike, shape: tuple[int, ...]) -> NDArray[np.float64]:
         a = action if type(action) is np.ndarray else np.asarray(action)
         kind = a.dtype.kind
         if kind == "c":
-            raise ValueError(f"action must be real numbers with shape {shape}, got complex values {reprlib.repr(action)}")
+            raise ValueError(f"action must be real numbers with shape {shape}, got complex values {shown(action)}")
         if kind not in "fiu":  # bools, strings, objects: numbers only
             if kind == "b" or kind in "SUV":
                 raise TypeError
@@ -400,7 +400,7 @@ def as_action(action: ArrayLike, shape: tuple[int, ...]) -> NDArray[np.float64]:
     except (TypeError, ValueError, OverflowError) as exc:  # OverflowError: ints beyond float64
         if isinstance(exc, ValueError) and "complex" in str(exc):
             raise
-        raise ValueError(f"action must be an array of finite numbers with shape {shape}, got {reprlib.repr(action)}") from None
+        raise ValueError(f"action must be an array of finite numbers with shape {shape}, got {shown(action)}") from None
     if a.shape != shape:
         raise ValueError(f"action must have shape {shape}, got {a.shape}")
     return a

@@ -33,17 +33,8 @@ from ..params import VehicleParams
 from ..road import Road, SpeedProfile
 from ..road.speed import top_speed
 from ..util.memory import check_memory
-from .interval import (
-    ControlSettings,
-    gather_states,
-    interval_parallel,
-    interval_serial,
-    kernel_constants,
-    lane_physics,
-    reset_lanes,
-    set_coefficients,
-    set_physics,
-)
+from .constants import ControlSettings, kernel_constants, lane_physics
+from .interval import gather_states, interval_parallel, interval_serial, reset_lanes, set_coefficients, set_physics
 from .layout import CONTROL_ROWS, LANE_K, LANE_NLEN, LANE_ROAD, LANES, N_LANE_INTS, N_OUT, N_PHYS, N_STATE, N_VEC
 from .newmark import lane_coefficients, newmark_constants
 from .roads import road_layout, sample_iso_roads, sampling_plan

@@ -36,14 +36,9 @@ drifts between builds within 100 steps).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from typing import Protocol
 
 import numba as nb
-import numpy as np
-from numpy.typing import NDArray
 
-from ..params import VehicleParams
 from ..util.numba_cache import cached_njit
 from .actuators import damper_forces, lag_step, push_commands, woodbury
 from .layout import (
@@ -57,11 +52,9 @@ from .layout import (
     ACC_TIRE_REAR2,
     C_CMAX,
     C_CMIN,
-    C_DPREV,
     C_DT,
     C_ETA,
     C_FMAX,
-    C_FULL,
     C_KTF,
     C_KTR,
     C_LIMIT,
@@ -69,13 +62,10 @@ from .layout import (
     C_LOAD_R,
     C_NL,
     C_NM,
-    C_NPREV,
     C_NSUB,
     C_PER_LANE,
-    C_PREVIEW_INV,
     C_REWARD,
     C_SEMI,
-    C_SENSOR_INV,
     C_TERM,
     C_VEH,
     LANE_K,
@@ -83,12 +73,9 @@ from .layout import (
     LANE_ROAD,
     LANES,
     N_ACC,
-    N_CONST,
     N_KINV,
     N_NL,
-    N_NM,
     N_PHYS,
-    N_SENSORS,
     N_STATE,
     N_VEH,
     NL_ON,
@@ -108,7 +95,6 @@ from .layout import (
     OUT_TRUNCATED,
     PHYS_KT,
     PHYS_NL,
-    REWARD_TERMS,
     ROW_ACC,
     ROW_ACT,
     ROW_C0,
@@ -137,96 +123,13 @@ from .newmark import (
     CONTROL_FASTMATH,
     _lane_step,
     _lane_step_nl,
-    newmark_constants,
-    nonlinear_constants,
-    vehicle_constants,
 )
 from .sensors import observe
 
-__all__ = ["ControlSettings", "kernel_constants", "lane_physics"]
+__all__ = ["gather_states", "interval_parallel", "interval_serial", "reset_lanes", "set_coefficients", "set_physics"]
 
 # The kernels unpack the vehicle constants and the nonlinear elements as 10-tuples.
 assert N_VEH == 10 and N_NL == 10, "layout changed: update _tuple10's users"
-
-
-class ControlSettings(Protocol):
-    """What the control kernels need to know (the env's ``EnvConfig`` is one)."""
-
-    @property
-    def params(self) -> VehicleParams: ...
-    @property
-    def dt(self) -> float: ...
-    @property
-    def n_sub(self) -> int: ...
-    @property
-    def actuator(self) -> str: ...
-    @property
-    def max_force(self) -> float: ...
-    @property
-    def c_min(self) -> float: ...
-    @property
-    def c_max(self) -> float: ...
-    @property
-    def actuator_lag(self) -> float: ...
-    @property
-    def travel_limit(self) -> float: ...
-    @property
-    def observation(self) -> str: ...
-    @property
-    def preview_distance(self) -> float: ...
-    @property
-    def n_preview(self) -> int: ...
-    @property
-    def terminate_on_limit(self) -> bool: ...
-    @property
-    def reward_weights(self) -> Sequence[float]: ...
-    @property
-    def reward_scales(self) -> Sequence[float]: ...  # seat_acc, tire_front, tire_rear [SI]
-    @property
-    def sensor_scales(self) -> Sequence[float]: ...  # one per layout.SENSOR_NAMES
-    @property
-    def preview_scale(self) -> float: ...
-    @property
-    def per_lane_physics(self) -> bool: ...  # lanes carry their own VehicleParams (set_physics)
-
-
-def kernel_constants(cfg: ControlSettings) -> NDArray[np.float64]:
-    """The constant vector (layout.N_CONST,) the control kernels read (cfg validated)."""
-    p = cfg.params
-    c = np.zeros(N_CONST)
-    c[C_VEH:C_VEH + N_VEH] = vehicle_constants(p)
-    c[C_NM:C_NM + N_NM] = newmark_constants(cfg.dt)
-    c[C_KTF], c[C_KTR] = p.k_tf, p.k_tr
-    c[C_LOAD_F], c[C_LOAD_R] = p.static_wheel_loads
-    c[C_NSUB] = cfg.n_sub
-    c[C_SEMI] = 1.0 if cfg.actuator == "semi_active" else 0.0
-    # exp(-dt/lag) of the first-order lag; 0 makes the update F = F_cmd exactly.
-    c[C_ETA] = math.exp(-cfg.dt / cfg.actuator_lag) if cfg.actuator_lag > 0.0 else 0.0
-    c[C_FMAX], c[C_CMIN], c[C_CMAX] = cfg.max_force, cfg.c_min, cfg.c_max
-    c[C_LIMIT] = cfg.travel_limit
-    full = cfg.observation == "full_state"
-    c[C_FULL] = 1.0 if full else 0.0
-    c[C_NPREV] = cfg.n_preview
-    c[C_DPREV] = cfg.preview_distance
-    c[C_PREVIEW_INV] = 1.0 / cfg.preview_scale
-    c[C_TERM] = 1.0 if cfg.terminate_on_limit else 0.0
-    c[C_DT] = cfg.dt
-    # reward factor w / scale^2 per term (the effort term's scale is max_force)
-    scales = (*cfg.reward_scales, cfg.max_force)
-    assert len(scales) == len(REWARD_TERMS)
-    for j, (w, s) in enumerate(zip(cfg.reward_weights, scales, strict=True)):
-        c[C_REWARD + j] = w / (s * s)
-    c[C_SENSOR_INV:C_SENSOR_INV + N_SENSORS] = [1.0 / s for s in cfg.sensor_scales]
-    c[C_NL:C_NL + N_NL] = nonlinear_constants(p)
-    c[C_PER_LANE] = 1.0 if cfg.per_lane_physics else 0.0
-    return c
-
-
-def lane_physics(params: VehicleParams) -> NDArray[np.float64]:
-    """A lane's physics rows (layout.N_PHYS,): vehicle constants, k_t and static loads, and
-    the nonlinear elements, for :func:`set_physics` (the env's ``randomize``)."""
-    return np.concatenate([vehicle_constants(params), [params.k_tf, params.k_tr, *params.static_wheel_loads],
-                           nonlinear_constants(params)])  # fmt: skip
 
 
 # ------------------------------------------------------------------ compiled lane parts

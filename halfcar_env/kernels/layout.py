@@ -110,7 +110,7 @@ LANE_NLEN: Final[int] = 2  # samples of the lane's road
 N_LANE_INTS: Final[int] = 3
 
 # ------------------------------------------------------------------ constant vector
-# The float64 vector the control kernels read once per call (interval.kernel_constants).
+# The float64 vector the control kernels read once per call (constants.kernel_constants).
 N_NM: Final[int] = 8  # Newmark's a0..a7
 #: Sensor entries of ``observation="sensors"``, in the order the kernel writes them.
 SENSOR_NAMES: Final[tuple[str, ...]] = (

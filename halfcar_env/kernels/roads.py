@@ -50,10 +50,11 @@ from ..road.iso8608 import (
     _carrier,
     check_band,
     check_classes,
+    check_min_length,
     check_segment_lengths,
     harmonic_amplitudes,
 )
-from ..road.profile import LEVELS, MAX_SAMPLES, check_min_length
+from ..road.profile import LEVELS, MAX_SAMPLES
 from ..util.memory import check_memory
 from ..util.numba_cache import cached_njit
 from ..util.validate import positive, real

@@ -255,3 +255,14 @@ def _carrier(step: float, n: int) -> NDArray[np.complex128]:
     fine = np.exp(1j * step * np.arange(b))
     coarse = np.exp(1j * (step * b) * np.arange(-(-n // b)))
     return (coarse[:, None] * fine[None, :]).ravel()[:n]
+
+
+def check_min_length(lengths: list[float], band: tuple[float, float]) -> None:
+    """A segment must hold at least one shortest wavelength of the band, 1 / n_hi."""
+    shortest = 1.0 / band[1]
+    for i, length in enumerate(lengths):
+        if length < shortest:
+            raise ValueError(
+                f"segment_length[{i}] = {length:g} m is shorter than the band's shortest "
+                f"wavelength 1/n_hi = {shortest:.3g} m; use segments of at least that length"
+            )

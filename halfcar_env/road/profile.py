@@ -37,6 +37,7 @@ from .iso8608 import (
     _synthesise_segment,
     check_band,
     check_classes,
+    check_min_length,
     check_segment_lengths,
 )
 from .speed import MAX_SAMPLES, SpeedLike, SpeedProfile, as_speed
@@ -580,17 +581,6 @@ def _check_profile(**arrays: ArrayLike) -> list[NDArray[np.float64]]:
 def _check_run(speed: Any, dt: Any, wheelbase: Any) -> tuple[float | SpeedProfile, float, float]:
     """(speed or profile, dt, wheelbase) validated: the plausible ranges of params.py, wheelbase >= 0."""
     return as_speed(speed), real("dt", dt, DT_RANGE), positive("wheelbase", wheelbase, "m", allow_zero=True)
-
-
-def check_min_length(lengths: list[float], band: tuple[float, float]) -> None:
-    """A segment must hold at least one shortest wavelength of the band, 1 / n_hi."""
-    shortest = 1.0 / band[1]
-    for i, length in enumerate(lengths):
-        if length < shortest:
-            raise ValueError(
-                f"segment_length[{i}] = {length:g} m is shorter than the band's shortest "
-                f"wavelength 1/n_hi = {shortest:.3g} m; use segments of at least that length"
-            )
 
 
 def _make_rng(seed: Any) -> tuple[np.random.Generator, int | None]:

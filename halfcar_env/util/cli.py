@@ -4,7 +4,8 @@
   and exit status 2, never a usage dump or a traceback;
 * :func:`arg_type` -- an argparse ``type=`` that parses the text and applies one of the
   package's validators (:mod:`halfcar_env.util.validate`), so a CLI accepts exactly what
-  the Python API accepts, with the same message.
+  the Python API accepts, with the same message;
+* :func:`one_line` -- an exception's message as one line (a YAML parser's error spans three).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import sys
 from collections.abc import Callable
 from typing import Any, NoReturn
 
-__all__ = ["OneLineArgumentParser", "arg_type", "int_option"]
+__all__ = ["OneLineArgumentParser", "arg_type", "int_option", "one_line"]
 
 
 class OneLineArgumentParser(argparse.ArgumentParser):
@@ -56,3 +57,12 @@ def int_option(flag: str, low: int, high: int | None = None) -> Callable[[str], 
             raise argparse.ArgumentTypeError(msg if msg.startswith(flag) else f"{flag} {msg}") from None
 
     return named
+
+
+def one_line(exc: BaseException) -> str:
+    """``exc``'s message on one line; a YAML error (PyYAML's MarkedYAMLError) as ``line L, column C: problem``."""
+    mark, problem = getattr(exc, "problem_mark", None), getattr(exc, "problem", None)
+    if mark is not None and problem:
+        context = getattr(exc, "context", None)
+        return f"line {mark.line + 1}, column {mark.column + 1}: {context + ', ' if context else ''}{problem}"
+    return " ".join(str(exc).split())
