@@ -4,13 +4,14 @@
 
 (a) single env: ``gym.make("HalfCarRoad-v0")`` vs ``gym.make("Pendulum-v1")`` steps/s,
     both including their resets at episode ends (HalfCarRoad: a new 300 m road,
-    synthesised, every 1229 steps; Pendulum: every 200 steps). Target ratio >= 1.0.
+    synthesised, every 1229 steps; Pendulum: every 200 steps). Target ratio >= 1.3.
 (b) native vector env at N envs vs ``CartPoleVectorEnv`` at N envs, env-steps/s,
     both autoresetting. Reported three ways: steps between episode ends (the
     kernel path), whole episodes on a fixed road (``road_seed=0``: resets without
     synthesis) and whole episodes with a fresh road per sub-env and episode (the
-    default; road synthesis, ~1 ms per road in road.py, then dominates).
-    Target ratio >= 0.5.
+    default: synthesised at the reset, batched; and with the opt-in
+    ``road_prefetch=True``, synthesised on a background thread while the lanes drive,
+    kernels/prefetch.py). Targets: stepping >= 0.6, whole fresh-road episodes >= 0.5.
 
 (c) fresh-road synthesis per road: the batched path the vector env resets with
     (kernels/roads.py, all roads of a step synthesised together and sampled straight
@@ -87,12 +88,12 @@ def synthesis(rounds: int) -> None:
         own = np.zeros((-(-m // LANES), n, 4, LANES), dtype=np.float32)
         seeds = list(range(m))
 
-        def batched() -> float:
+        def batched(m: int = m, seeds: list[int] = seeds, own: np.ndarray = own) -> float:
             t = time.perf_counter()
             sample_iso_roads(seeds, cfg.road_classes, cfg.segment_length, cfg.speed, cfg.dt, wb, own, np.arange(m))
             return (time.perf_counter() - t) / m * 1e6
 
-        def per_road() -> float:
+        def per_road(m: int = m, seeds: list[int] = seeds, own: np.ndarray = own) -> float:
             t = time.perf_counter()
             for i in seeds[: min(m, 64)]:
                 table = hc.Road.iso8608(cfg.road_classes, cfg.segment_length, seed=i).sample_table(
@@ -176,7 +177,7 @@ def main() -> None:
     print(f"(a) single env, {n_single} steps incl. resets, median of {args.rounds} rounds")
     print(f"    HalfCarRoad-v0 {res['halfcar']:10,.0f} steps/s   ({1e6 / res['halfcar']:.2f} us/step, reset {reset_ms:.2f} ms)")
     print(f"    Pendulum-v1    {res['pendulum']:10,.0f} steps/s   ({1e6 / res['pendulum']:.2f} us/step)")
-    print(f"    ratio HalfCarRoad / Pendulum = {res['halfcar'] / res['pendulum']:.2f}   (target >= 1.0)")
+    print(f"    ratio HalfCarRoad / Pendulum = {res['halfcar'] / res['pendulum']:.2f}   (target >= 1.3)")
 
     # ---- (b) vector env
     n = args.num_envs
@@ -184,28 +185,31 @@ def main() -> None:
     a_vec = rng.uniform(-1, 1, (64, n, 2)).astype(np.float32)
     a_cp = rng.integers(0, 2, (64, n)).astype(np.int64)
     fresh = HalfCarRoadVectorEnv(num_envs=n)
+    fresh_pf = HalfCarRoadVectorEnv(num_envs=n, road_prefetch=True)
     fixed = HalfCarRoadVectorEnv(num_envs=n, road_seed=0)
     cart = CartPoleVectorEnv(num_envs=n)
     run_vector(fixed, a_vec, 50)
     run_vector(cart, a_cp, 50)
-    samples: dict[str, list[float]] = {k: [] for k in ("cart", "clean", "fixed", "fresh", "fresh_clean")}
+    keys = ("cart", "clean", "fixed", "fresh", "fresh_clean", "fresh_pf", "fresh_pf_clean")
+    samples: dict[str, list[float]] = {k: [] for k in keys}
     for _ in range(max(1, args.rounds // 2)):
         samples["cart"].append(run_vector(cart, a_cp, 2000)[0])
-        full, clean = run_vector(fixed, a_vec, n_vec)
-        samples["fixed"].append(full)
-        samples["clean"].append(clean)
-        full, clean = run_vector(fresh, a_vec, n_vec)
-        samples["fresh"].append(full)
-        samples["fresh_clean"].append(clean)
+        for name, env in (("fixed", fixed), ("fresh", fresh), ("fresh_pf", fresh_pf)):
+            full, clean = run_vector(env, a_vec, n_vec)
+            samples[name].append(full)
+            samples["clean" if name == "fixed" else name + "_clean"].append(clean)
     med = {k: statistics.median(v) for k, v in samples.items()}
     cp = med["cart"]
     print(f"(b) vector env, {n} envs, env-steps/s (median of {max(1, args.rounds // 2)} rounds)")
     print(f"    CartPoleVectorEnv                                  {cp:14,.0f}")
     print(f"    HalfCarRoad, fixed road, steps without a reset     {med['clean']:14,.0f}   ratio {med['clean'] / cp:.2f}  (target >= 0.5)")
     print(f"    HalfCarRoad, fixed road, whole episodes            {med['fixed']:14,.0f}   ratio {med['fixed'] / cp:.2f}")
-    print(f"    HalfCarRoad, fresh roads, steps without a reset    {med['fresh_clean']:14,.0f}   ratio {med['fresh_clean'] / cp:.2f}")
+    print(f"    HalfCarRoad, fresh roads, steps without a reset    {med['fresh_clean']:14,.0f}   ratio {med['fresh_clean'] / cp:.2f}  (target >= 0.6)")
     print(f"    HalfCarRoad, fresh roads, whole episodes           {med['fresh']:14,.0f}   ratio {med['fresh'] / cp:.2f}"
-          "   (batched road synthesis per sub-env and episode dominates)")
+          "  (target >= 0.5; batched synthesis at the reset)")
+    print(f"    ... road_prefetch=True, steps without a reset      {med['fresh_pf_clean']:14,.0f}   ratio {med['fresh_pf_clean'] / cp:.2f}"
+          "  (the next roads are synthesised beside the stepping)")
+    print(f"    ... road_prefetch=True, whole episodes             {med['fresh_pf']:14,.0f}   ratio {med['fresh_pf'] / cp:.2f}")
     ser, par = (1e6 * c for c in fixed._batch._cost)
     print(f"    kernel wall time per step: serial {ser:.0f} us, parallel {par:.0f} us (medians of recent calls; "
           f"the cheaper runs)")

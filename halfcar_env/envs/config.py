@@ -482,6 +482,16 @@ def draw_road_seed(rng: np.random.Generator) -> int:
     return int(rng.integers(0, MAX_SEED))
 
 
+def next_road_seed(rng: np.random.Generator) -> int:
+    """The seed :func:`draw_road_seed` will draw next from ``rng``, leaving ``rng`` as it was
+    (road prefetching's guess: right when nothing else draws first)."""
+    state = rng.bit_generator.state
+    try:
+        return draw_road_seed(rng)
+    finally:
+        rng.bit_generator.state = state
+
+
 def episode_speed_check(cfg: EnvConfig, band: tuple[float, float] | None, speed: float | SpeedProfile,
                         checked: set[tuple[Any, Any]]) -> None:  # fmt: skip
     """The time-step check for a road band (None: measured) and speed not seen before

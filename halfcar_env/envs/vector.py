@@ -41,7 +41,16 @@ from ..road import DEFAULT_BAND, Road, SpeedProfile
 from ..road.speed import top_speed
 from ..simulate import evaluate_designs
 from ..util.memory import check_memory
-from .config import EnvConfig, draw_road, episode_road, episode_speed_check, parse_reset_options, wheel_motion
+from ..util.validate import flag
+from .config import (
+    EnvConfig,
+    draw_road,
+    episode_road,
+    episode_speed_check,
+    next_road_seed,
+    parse_reset_options,
+    wheel_motion,
+)
 from .episode import draw_episode, start_lanes
 from .observations import OBS_BOUND
 from .rewards import REWARD_INFO_KEYS, design_reward
@@ -127,9 +136,11 @@ class HalfCarRoadVectorEnv(VectorEnv):
     metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 100,
                                 "autoreset_mode": AutoresetMode.SAME_STEP}  # fmt: skip
 
-    def __init__(self, num_envs: int = 1, autoreset_mode: Any = "same_step", **kwargs: Any) -> None:
+    def __init__(self, num_envs: int = 1, autoreset_mode: Any = "same_step", road_prefetch: bool = False,
+                 **kwargs: Any) -> None:  # fmt: skip
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs must be an int >= 1, got {num_envs!r}")
+        self.road_prefetch = flag("road_prefetch", road_prefetch)
         self.config = cfg = EnvConfig.from_kwargs(**kwargs)
         self.num_envs = n = int(num_envs)
         # before anything is allocated: spaces, lanes and per-step arrays (~2 kB per env), and
@@ -203,6 +214,8 @@ class HalfCarRoadVectorEnv(VectorEnv):
         self.speeds[ids] = top_speed(speed)
         # after the roads, as a single env draws: the vehicle and sensor draws of each lane
         draws = [draw_episode(self._rng(int(i)), cfg) for i in ids] if cfg.draws_episode else None
+        if self.road_prefetch and cfg.vary_road and not opts and self._batch is not None and not cfg.road_objects:
+            self._prefetch_next_roads(ids)
         info: dict[str, Any] = {"road_seed": self.road_seeds[ids], "t": np.zeros(ids.size)}
         if cfg.randomize:
             assert draws is not None
@@ -227,6 +240,20 @@ class HalfCarRoadVectorEnv(VectorEnv):
         for i, spec in zip(ids, specs * len(ids) if shared else specs):
             self._road_specs[i] = spec
             self._roads[i] = None
+
+    def _prefetch_next_roads(self, ids: NDArray[np.int64]) -> None:
+        """Start synthesising the roads lanes ids will draw at their next reset without options.
+
+        That road's seed is the first draw from the lane's generator at that reset: it is
+        drawn here and the generator's state put back, so nothing any draw gives changes.
+        A lane whose next reset draws otherwise (a new seed, options) misses the prefetch
+        and synthesises then (kernels/prefetch.py), with the same bits either way.
+        """
+        cfg = self.config
+        seeds = [next_road_seed(self._rng(int(i))) for i in ids]
+        assert self._batch is not None
+        self._batch.prefetch_iso_roads(ids, seeds, cfg.road_classes, cfg.segment_length, cfg.speed, cfg.dt,
+                                       cfg.params.wheelbase)  # fmt: skip
 
     def _load_roads(self, ids: NDArray[np.int64], opts: dict[str, Any], speed: float, shared: bool) -> None:
         """Road objects: design mode (evaluate_designs needs them) or a Road in the options."""
@@ -400,5 +427,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
         return tuple(frames)
 
     def close_extras(self, **kwargs: Any) -> None:
+        if self._batch is not None:
+            self._batch.prefetch.close()
         self._roads = [None] * self.num_envs
         self._road_specs = [None] * self.num_envs

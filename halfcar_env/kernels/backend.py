@@ -37,6 +37,7 @@ from .constants import ControlSettings, kernel_constants, lane_physics
 from .interval import gather_states, interval_parallel, interval_serial, reset_lanes, set_coefficients, set_physics
 from .layout import CONTROL_ROWS, LANE_K, LANE_NLEN, LANE_ROAD, LANES, N_LANE_INTS, N_OUT, N_PHYS, N_STATE, N_VEC
 from .newmark import lane_coefficients, newmark_constants
+from .prefetch import RoadPrefetch
 from .roads import road_layout, sample_iso_roads, sampling_plan
 from .sensors import perturb, preview_table
 
@@ -109,6 +110,7 @@ class LaneBatch:
         self.road_dtype = ROAD_PRECISIONS[settings.road_precision]
         self.shared = np.zeros((1, 4), dtype=self.road_dtype)  # the road lanes may share
         self.own = np.zeros((0, 1, 4, LANES), dtype=self.road_dtype)  # per-lane roads, lazily
+        self.prefetch = RoadPrefetch(self.n_lanes)  # next episodes' roads, in the background
         self._shared_src: tuple[object, ...] | None = None
         # speed profiles: the sample each preview point is reached at, per sample (empty: constant speed)
         self.ptab = np.zeros((0, max(1, int(settings.n_preview))))
@@ -230,8 +232,21 @@ class LaneBatch:
                 self._shared_src = src
         else:
             self._own_capacity(n)
-            sample_iso_roads(list(seeds), classes, segment_length, speed, dt, wheelbase, self.own, ids)
+            key = _road_key(classes, segment_length, speed, dt, wheelbase)
+            got, self.own = self.prefetch.take(ids, seeds, key, n, self.own)
+            if not got.all():
+                rest = [int(s) for s, g in zip(seeds, got) if not g]
+                sample_iso_roads(rest, classes, segment_length, speed, dt, wheelbase, self.own, ids[~got])
         self._mark(ids, n, speed * dt, shared)
+
+    def prefetch_iso_roads(self, lane_ids: ArrayLike, seeds: Sequence[int], classes: str, segment_length: Any,
+                           speed: float, dt: float, wheelbase: float) -> None:  # fmt: skip
+        """Start synthesising, in the background, the roads lanes ``lane_ids`` will most likely
+        load next (kernels/prefetch.py); a later :meth:`load_iso_roads` of the same seeds
+        takes them instead of synthesising, with the same bits."""
+        ids = np.atleast_1d(np.asarray(lane_ids, dtype=np.int64))
+        key = _road_key(classes, segment_length, speed, dt, wheelbase)
+        self.prefetch.start(ids, seeds, key, classes, segment_length, self.own)
 
     def _shared_capacity(self, n: int) -> NDArray[np.floating[Any]]:
         """The shared table, grown to >= n samples."""
@@ -353,6 +368,11 @@ class LaneBatch:
     def sample_index(self) -> NDArray[np.int64]:
         """The current sample index k of every lane (t = k dt)."""
         return self.lanes[:, LANE_K].copy()
+
+
+def _road_key(classes: str, segment_length: Any, speed: float, dt: float, wheelbase: float) -> tuple[Any, ...]:
+    """What an ISO lane table depends on besides its seed (prefetch.RoadKey)."""
+    return (classes, repr(segment_length), float(speed), float(dt), float(wheelbase))
 
 
 def equilibrium(design: NDArray[np.float64], params: VehicleParams, road0: NDArray[np.float64]) -> NDArray[np.float64]:

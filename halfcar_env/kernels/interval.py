@@ -430,7 +430,7 @@ def _slots(actions, queue, head):  # pragma: no cover - compiled
     return _first_bad_action(actions), head % depth, (head + 1) % depth
 
 
-@cached_njit(parallel=True)
+@cached_njit(parallel=True, nogil=True)  # nogil: road prefetching (prefetch.py) runs beside it
 def interval_parallel(Bs, c, shared, own, lanes, vdt, ptab, actions, queue, head, obs, out, vec):  # pragma: no cover
     """Every lane block through one control interval (prange over blocks); -1 or a bad lane."""
     bad, slot_w, slot_r = _slots(actions, queue, head)
@@ -446,7 +446,7 @@ def interval_parallel(Bs, c, shared, own, lanes, vdt, ptab, actions, queue, head
     return -1
 
 
-@cached_njit()
+@cached_njit(nogil=True)
 def interval_serial(Bs, c, shared, own, lanes, vdt, ptab, actions, queue, head, obs, out, vec):  # pragma: no cover
     """:func:`interval_parallel` on one thread (small batches; the same bits). A separate
     function, not a second build of one: Numba's cache index would not tell the two apart."""
