@@ -39,6 +39,9 @@ from .lqr import DLQRGains, PreviewLQR
 __all__ = ["MPC", "MPCSettings", "QPMatrices", "qp_matrices"]
 
 _SOLVED = (1, 2)  # OSQP status_val: solved, solved inaccurate
+#: OSQP's rho adaptation every 25 iterations. Its default (0) times the setup and adapts
+#: after a fraction of it, so the iterates, and the MPC's forces at ~1e-6, varied run to run.
+ADAPTIVE_RHO_INTERVAL = 25
 
 
 @dataclass(frozen=True)
@@ -148,7 +151,8 @@ class MPC(PreviewLQR):
         self._solver = osqp.OSQP()
         self._solver.setup(P=sp.csc_matrix(np.triu(P)), q=np.zeros(2 * N2), A=sp.csc_matrix(self._A),
                            l=np.full(4 * N2, -np.inf), u=np.full(4 * N2, np.inf), eps_abs=s.eps, eps_rel=s.eps,
-                           max_iter=s.max_iter, warm_starting=True, polishing=False, verbose=False)  # fmt: skip
+                           max_iter=s.max_iter, warm_starting=True, polishing=False, verbose=False,
+                           adaptive_rho_interval=ADAPTIVE_RHO_INTERVAL)  # fmt: skip
         self._z: NDArray[np.float64] | None = None
         self._times, self._fallbacks = [], 0
 

@@ -99,7 +99,7 @@ def main() -> float:
     batch_size = args.num_envs * args.num_steps
     minibatch_size = batch_size // args.num_minibatches
     num_iterations = max(1, args.total_timesteps // batch_size)
-    np.random.seed(args.seed)  # as CleanRL: the script's own generators, not the env's
+    rng = np.random.default_rng(args.seed)  # the script's own generator (minibatch order), not the env's
     torch.manual_seed(args.seed)
     torch.set_num_threads(1)
     envs = gym.vector.SyncVectorEnv([lambda: make_env(args.env_id, args.gamma, args.segment_length)
@@ -155,10 +155,10 @@ def main() -> float:
             returns = advantages + values
 
         b_obs, b_logprobs, b_actions = obs.reshape(-1, obs_dim), logprobs.reshape(-1), actions.reshape(-1, act_dim)
-        b_advantages, b_returns, b_values = advantages.reshape(-1), returns.reshape(-1), values.reshape(-1)
+        b_advantages, b_returns = advantages.reshape(-1), returns.reshape(-1)
         b_inds = np.arange(batch_size)
         for _ in range(args.update_epochs):
-            np.random.shuffle(b_inds)
+            rng.shuffle(b_inds)
             for lo in range(0, batch_size, minibatch_size):
                 mb = b_inds[lo:lo + minibatch_size]
                 _, newlogprob, entropy, newvalue = agent.get_action_and_value(b_obs[mb], b_actions[mb])

@@ -46,7 +46,13 @@ def test_committed_leaderboard_is_complete() -> None:
 
 @pytest.mark.slow
 def test_committed_model_rescores_to_its_committed_figures(tmp_path: Path) -> None:
-    """`--policies ppo:results/standard/models/ppo-seed0` reproduces the seed-0 episodes of the group exactly."""
+    """`--policies ppo:results/standard/models/ppo-seed0` reproduces the seed-0 episodes of the group.
+
+    Bit for bit on the CPU that made them; across CPUs to ~1e-7 relative (measured: an
+    AMD EPYC with AVX-512 against the Xeon with AVX2 the results were made on), because
+    NumPy's SIMD sin/cos/exp (the road synthesis) and torch's kernels differ in the last
+    bits between instruction sets, and the closed loop carries that along.
+    """
     from baselines.evaluate import run_episode
     from baselines.policies import make_policy
 
@@ -59,4 +65,5 @@ def test_committed_model_rescores_to_its_committed_figures(tmp_path: Path) -> No
     episodes = [e for e in suite.episodes() if (e.scenario.name, e.seed, e.split) in committed]
     chosen = [e for e in episodes if e.scenario.name == "ABC-24-active"][:2] + [episodes[-1]]  # public and held-out
     for ep in chosen:
-        assert run_episode(policy, ep).metrics == committed[(ep.scenario.name, ep.seed, ep.split)], ep.key
+        assert run_episode(policy, ep).metrics == pytest.approx(committed[(ep.scenario.name, ep.seed, ep.split)],
+                                                                 rel=1e-6), ep.key  # fmt: skip

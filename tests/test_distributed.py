@@ -10,7 +10,14 @@ import numpy as np
 import pytest
 
 import halfcar_env as hc
-from halfcar_env.util.distributed import DistributedError, chunk_bounds, chunked_map, dask_client, map_tasks, total_threads
+from halfcar_env.util.distributed import (
+    DistributedError,
+    chunk_bounds,
+    chunked_map,
+    dask_client,
+    map_tasks,
+    total_threads,
+)
 
 REPO = Path(__file__).resolve().parents[1]
 

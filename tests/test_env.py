@@ -326,7 +326,7 @@ def test_reset_options() -> None:
 def test_terminate_on_limit() -> None:
     env = make(travel_limit=0.002, terminate_on_limit=True)
     env.reset(seed=0)
-    for k in range(80):
+    for _ in range(80):
         _, _, terminated, truncated, info = env.step(np.array([1.0, 1.0], np.float32))
         if terminated:
             break

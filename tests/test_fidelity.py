@@ -89,7 +89,9 @@ def test_run_in_zero_is_the_paper_start_bit_for_bit(paper_road: hc.Road) -> None
            [0.5138177190127868, 0.0029203220429508967, 0.0027151687197669253],
            [0.5567823226806176, 0.00388887558096075, 0.00248898940530967]]  # fmt: skip  # HEAD before issue 14
     F = hc.evaluate_designs(X, paper_road)
-    np.testing.assert_allclose(F, old, rtol=1e-13)
+    # 1e-13 on the CPU the values were recorded on (a Xeon, AVX2); on AVX-512 NumPy's SIMD
+    # sin/cos/exp in the road synthesis differ in the last bits: 9e-13 measured
+    np.testing.assert_allclose(F, old, rtol=5e-12)
     np.testing.assert_array_equal(hc.evaluate_designs(X, paper_road, run_in=0.0), F)
     a, b = hc.simulate(X[0], paper_road), hc.simulate(X[0], paper_road, run_in=0)
     np.testing.assert_array_equal(a.z, b.z)

@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 import scipy.signal
 
-from halfcar_env.params import VehicleParams
 from halfcar_env.metrics import (
     EpisodeMetrics,
     dynamic_tire_force,
@@ -21,6 +20,7 @@ from halfcar_env.metrics import (
     wk_weighted_rms,
     working_space,
 )
+from halfcar_env.params import VehicleParams
 
 G = 9.80665
 # Table 2 of the paper (geometry per NOTES item 1).

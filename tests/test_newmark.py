@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from reference import dense_newmark
 
 import halfcar_env as hc
 from halfcar_env.kernels import newmark
-from reference import dense_newmark
 
 P = hc.VehicleParams()
 

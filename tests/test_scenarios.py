@@ -9,13 +9,13 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from reference import nonlinear_reference
 from scipy.optimize import brentq
 
 import halfcar_env as hc
 from halfcar_env.envs.episode import RANDOMIZABLE
 from halfcar_env.kernels import newmark
 from halfcar_env.metrics import rms, wk_frequency_response
-from reference import nonlinear_reference
 
 DESIGN = np.asarray(hc.DEFAULT_DESIGN)
 SHORT = {"road_classes": "AB", "segment_length": 10.0}  # 81 steps
@@ -189,7 +189,7 @@ def test_population_and_control_kernels_agree_on_the_nonlinear_car() -> None:
     road = hc.Road.bump(0.10, 0.6, position=10.0, road_length=40.0)
     env = gym.make("HalfCarRoad-v0", params=NONLINEAR, speed=15.0, observation="full_state").unwrapped
     _, info = env.reset(seed=0, options={"road": road})
-    states, lifts = [info["state"]], 0
+    states = [info["state"]]
     while True:
         _, _, term, trunc, info = env.step(np.zeros(2))
         states.append(info["state"])

@@ -20,7 +20,7 @@ def test_kernel_equals_dense_frequency_response_integral() -> None:
     for x in X:
         expected = []
         for out in range(3):
-            def integrand(log_n: float) -> float:
+            def integrand(log_n: float, x: np.ndarray = x, out: int = out) -> float:
                 n = np.exp(log_n)
                 f = speed * n
                 H = hc.frequency_response(x, f, speed, P)[0]
@@ -53,7 +53,7 @@ def test_rigid_car_limit_has_no_tire_deflection_at_low_frequency() -> None:
     "kwargs,match",
     [
         ({"road_class": "Q"}, "unknown ISO 8608"),
-        ({"road_class": -1.0}, "positive"),
+        ({"road_class": -1.0}, r"G_d\(n0\) must be a finite number in \[1e-09, 10\] m\^3"),
         ({"speed": 0.0}, "speed"),
         ({"band": (3.0, 1.0)}, "band"),
         ({"road_class": "A", "level": "lower"}, "no lower"),

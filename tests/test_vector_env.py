@@ -247,7 +247,7 @@ def test_sb3_adapter_conventions() -> None:
     assert obs.shape == (3, 11)
     ref = gym.make("HalfCarRoad-v0", **SHORT)
     np.testing.assert_array_equal(ref.reset(seed=5)[0], obs[1])  # SB3 seeds env i with seed + i
-    for k in range(81):
+    for _ in range(81):
         obs, rew, dones, infos = venv.step(np.zeros((3, 2), np.float32))
         assert rew.dtype == np.float32 and dones.dtype == np.bool_ and len(infos) == 3
     assert dones.all()
@@ -282,7 +282,7 @@ def test_reset_options_do_not_disturb_the_shared_road() -> None:
     venv.reset(seed=0, options={"speed": 12.2})  # 161 steps at 12.2 m/s, 81 at 24.4
     ref = gym.make("HalfCarRoad-v0", road_seed=1, **SHORT)
     ref.reset(seed=0, options={"speed": 12.2})
-    for k in range(161):
+    for _ in range(161):
         obs, *_ = venv.step(np.zeros((2, 2)))
         o1, _, _, tr, _ = ref.step(np.zeros(2))
         np.testing.assert_array_equal(obs[0], o1 if not tr else ref.reset()[0])
