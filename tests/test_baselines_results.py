@@ -67,3 +67,16 @@ def test_committed_model_rescores_to_its_committed_figures(tmp_path: Path) -> No
     for ep in chosen:
         assert run_episode(policy, ep).metrics == pytest.approx(committed[(ep.scenario.name, ep.seed, ep.split)],
                                                                  rel=1e-6), ep.key  # fmt: skip
+
+
+def test_committed_pareto_result_is_consistent() -> None:
+    """results/pareto-quick: the README headline's numbers, and every learned point's model is committed."""
+    doc = json.loads((ROOT / "results" / "pareto-quick" / "pareto.json").read_text())
+    assert doc["hv_active"] > doc["hv_passive"] > 0.0
+    assert doc["hv_gain"] == pytest.approx(doc["hv_active"] / doc["hv_passive"] - 1.0, rel=1e-12)
+    assert doc["passive_check_max_rel_diff"] < 1e-9  # the passive centre through the control path
+    learned = [p["policy"] for p in doc["points"] if p["policy"].split(":")[0] in LEARNED]
+    assert any("ppo-comfort" in p for p in learned) and any("ppo-grip" in p for p in learned)
+    for spec in learned:
+        model = ROOT / spec.split(":", 1)[1]
+        assert all((model / f).is_file() for f in ("model.zip", "vecnormalize.pkl", "config.json")), spec
