@@ -67,7 +67,9 @@ def _with_masks(infos: dict[str, NDArray[Any]], mask: NDArray[np.bool_]) -> dict
     """
     out: dict[str, Any] = {}
     everyone = bool(mask.all())
-    for key, value in infos.items():
+    masks = np.empty((len(infos), mask.size), dtype=bool)  # one allocation: a row (its own array) per key
+    masks[:] = mask
+    for key, value, row in zip(infos, infos.values(), masks):
         if isinstance(value, dict):  # a nested info dict: batched key by key, as Sync recurses
             out[key] = _with_masks(value, mask)
         elif everyone:
@@ -75,7 +77,7 @@ def _with_masks(infos: dict[str, NDArray[Any]], mask: NDArray[np.bool_]) -> dict
         else:
             out[key] = np.zeros_like(value)
             out[key][mask] = value[mask]
-        out["_" + key] = mask.copy()
+        out["_" + key] = row
     return out
 
 
