@@ -29,6 +29,7 @@ def test_unknown_kwarg_is_the_type_error_python_raises() -> None:
 
 # ---------------------------------------------------------------- TorchRL
 
+@pytest.mark.slow
 def test_torchrl_gym_env_and_frame_skip() -> None:
     pytest.importorskip("torchrl")
     from torchrl.envs import GymEnv

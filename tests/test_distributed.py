@@ -50,6 +50,7 @@ def test_chunk_bounds_rejects_nonsense() -> None:
         chunk_bounds(-1, 2)
 
 
+@pytest.mark.slow
 def test_in_process_default_imports_no_dask() -> None:
     code = (
         "import sys, numpy as np\n"

@@ -78,6 +78,7 @@ def test_sb3_check_env_no_warnings(mode: str) -> None:
         sb3_check_env(env.unwrapped, warn=True)
 
 
+@pytest.mark.slow
 def test_registration_and_make_without_import() -> None:
     code = "import gymnasium as gym; e = gym.make('halfcar_env:HalfCarRoad-v0'); print(type(e.unwrapped).__name__)"
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)

@@ -274,6 +274,7 @@ def _lqr_expected(speed: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.
     return np.array(g.K), np.array(g.K_road), expected, passive
 
 
+@pytest.mark.slow
 def test_closed_loop_lqr_matches_a_short_simulation() -> None:
     """The continuous LQR of baselines/lqr.py (u = -K x - K_road z_R) in the env's closed loop at dt = 1 ms."""
     from baselines.oracle import simulated_rms

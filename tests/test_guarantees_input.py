@@ -125,6 +125,7 @@ except BaseException as exc:
 
 
 @pytest.mark.parametrize("kwargs", ["dict(road_seed=0)", "dict(mode='design')"])
+@pytest.mark.slow
 def test_num_envs_huge_with_a_shared_road(kwargs: str) -> None:
     code = _VEC_CHILD.replace("{kwargs}", kwargs)
     r = subprocess.run(

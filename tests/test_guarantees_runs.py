@@ -80,6 +80,7 @@ def _study_cli(*args: str, cwd: Path = REPO, timeout: float = 120) -> subprocess
     ],
     ids=["speed", "dt", "segment-length", "pop-size"],
 )
+@pytest.mark.slow
 def test_study_cli_rejects_absurd_values_in_one_line_and_writes_nothing(
     tmp_path: Path, option: list[str], fragment: str
 ) -> None:
@@ -93,6 +94,7 @@ def test_study_cli_rejects_absurd_values_in_one_line_and_writes_nothing(
     assert time.perf_counter() - t0 < 30
 
 
+@pytest.mark.slow
 def test_study_cli_rejects_an_empty_out(tmp_path: Path) -> None:
     r = _study_cli("--out", "", *TINY_STUDY, cwd=tmp_path)
     assert r.returncode == 2
@@ -507,6 +509,7 @@ with OutputLock(sys.argv[1], "study"):
 """
 
 
+@pytest.mark.slow
 def test_sigkill_releases_the_output_lock(tmp_path: Path) -> None:
     """The lock is an flock: the kernel drops it when its holder dies, even by SIGKILL, so a
     killed run never blocks the next one (which then removes the killed run's leftovers)."""

@@ -40,6 +40,7 @@ def _no_outputs(out: Path) -> bool:
     return not out.exists() or not any(out.iterdir())
 
 
+@pytest.mark.slow
 def test_quick_suite_outputs(tmp_path: Path, capsys) -> None:
     out = tmp_path / "lb"
     code, err = _run(["--suite", "quick", "--policies", "passive,skyhook,groundhook,hybrid,lqr", "--out", str(out)],
@@ -70,6 +71,7 @@ def test_quick_suite_outputs(tmp_path: Path, capsys) -> None:
     assert (out / "scores.png").read_bytes()[:4] == b"\x89PNG"
 
 
+@pytest.mark.slow
 def test_leaderboard_is_deterministic(tmp_path: Path, tiny_suite: Path, capsys) -> None:
     outs = [tmp_path / "a", tmp_path / "b"]
     for out in outs:
@@ -178,6 +180,7 @@ def test_unknown_suite(tmp_path: Path, capsys) -> None:
         load_suite(tmp_path / "absent.yaml")
 
 
+@pytest.mark.slow
 def test_failure_while_running_leaves_previous_files(tmp_path: Path, tiny_suite: Path, capsys, monkeypatch) -> None:
     """An error mid-run writes nothing: an earlier leaderboard in DIR stays intact."""
     out = tmp_path / "lb"

@@ -95,6 +95,7 @@ def test_default_road_precision_is_float32() -> None:
     assert env.unwrapped._batch.shared.dtype == np.float32
 
 
+@pytest.mark.slow
 def test_sweep_weightings_spread_and_validate() -> None:
     ws = sweep_weightings(7)
     assert len(ws) == 7 and len({w.as_tuple() for w in ws}) == 7
@@ -133,6 +134,7 @@ def _run(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]
     return code, capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_cli_writes_the_file_set_and_refuses_to_overwrite(study_dir: Path, tmp_path: Path,
                                                           capsys: pytest.CaptureFixture[str]) -> None:  # fmt: skip
     out = tmp_path / "out"

@@ -124,6 +124,7 @@ def _finite_csv(path: Path) -> int:
 @example(argv=["--segment-length", "1e9"])
 @example(argv=["--pop-size", "1000000000"])
 @example(argv=["--pop-size", "9" * 5000])  # int() refuses over 4300 digits: still one line
+@pytest.mark.slow
 def test_study_cli(cli_dir: Path, argv: list[str]) -> None:
     from nsga2_study.run import main
 

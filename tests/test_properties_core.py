@@ -120,6 +120,7 @@ if "run_in" in inspect.signature(hc.evaluate_designs).parameters:  # (new in thi
 @example(args=dict(X=np.zeros((0, 6)), speed=20.0, dt=1e-3, params=None, check_bounds=True))
 @example(args=dict(X=hc.DEFAULT_DESIGN, speed=[(0.0, 10.0), (0.5, 30.0)], dt=1e-3, params=None, check_bounds=True))
 @example(args=dict(X=hc.DEFAULT_DESIGN, speed=[(0.0, 10.0), (0.0, 30.0)], dt=1e-3, params=None, check_bounds=True))
+@pytest.mark.slow
 def test_evaluate_designs(args: dict[str, Any]) -> None:
     X, speed, dt, params, check_bounds = (args[k] for k in ("X", "speed", "dt", "params", "check_bounds"))
     extra = {"run_in": args["run_in"]} if "run_in" in args else {}
@@ -156,6 +157,7 @@ BAD_SPECTRAL = {
 @example(args=dict(X=hc.DEFAULT_DESIGN, speed=1.0, params=None, check_bounds=True, road_class=5e-324))  # was 0
 @example(args=dict(X=hc.DEFAULT_DESIGN, speed=1.0, params=None, check_bounds=True, road_class=2.5e306))  # was inf
 @example(args=dict(X=hc.DEFAULT_DESIGN, speed=10**400, params=None, check_bounds=True, road_class="C"))
+@pytest.mark.slow
 def test_spectral_objectives(args: dict[str, Any]) -> None:
     X, speed, params, check_bounds, road_class = (args[k] for k in ("X", "speed", "params", "check_bounds", "road_class"))
     ok, F = outcome(lambda: hc.spectral_objectives(X, road_class, speed, params, check_bounds=check_bounds), "inputs")
@@ -193,6 +195,7 @@ def _scaled(value: Any, factor: float) -> Any:
 @example(changes={"I_s": ("set", 1e-300)})
 @example(changes={"a": ("set", 10**400)})
 @example(changes={"tire_liftoff": ("set", 1)})
+@pytest.mark.slow
 def test_vehicle_params(changes: dict[str, tuple[str, Any]]) -> None:
     """Any VehicleParams the constructor accepts simulates to finite objectives, or is a ValueError."""
     default = hc.VehicleParams()

@@ -180,6 +180,7 @@ def _make_env(kwargs: dict[str, Any]) -> Any:
 @example(kwargs={"junk": 1})
 @example(kwargs={"render_mode": "%"})  # gymnasium's own warning fails on it (TypeError): the class is used
 @example(kwargs={"speed": 1.0, "dt": 1e-6})  # accepted; a 20 m road needs 2e7 + 1 samples (skipped)
+@pytest.mark.slow
 def test_env_kwargs(kwargs: dict[str, Any]) -> None:
     ok, env = outcome(lambda: _make_env(kwargs), "kwargs")
     if not ok:

@@ -105,6 +105,7 @@ def test_all_elements_off_is_the_linear_kernel() -> None:
     pytest.param(hc.VehicleParams(spring_progressive=5e7), marks=pytest.mark.slow),
     NONLINEAR,
 ], ids=["liftoff", "bump_stops", "rebound", "progressive", "all"])  # fmt: skip
+@pytest.mark.slow
 def test_nonlinear_kernel_against_a_fine_step_dense_reference(params: hc.VehicleParams) -> None:
     """The compiled Newmark with fixed-point corrections against DOP853 (rtol 1e-10): the
     error is Newmark's own (O(dt^2) in displacement) and shrinks as dt does."""

@@ -173,6 +173,7 @@ def test_checkpoint_write_is_atomic(tmp_path: Path) -> None:
 # -------------------------------------------------------------------- outputs
 
 
+@pytest.mark.slow
 def test_quick_writes_every_output(quick: Path) -> None:
     expected = {"front.csv", "hypervolume.csv", "extremes.csv", "road.csv", "report.md", "result.json",
                 "study.json", CHECKPOINT_NAME, *FIGURE_NAMES}  # fmt: skip
@@ -250,6 +251,7 @@ def test_seeds_summary(tmp_path: Path) -> None:
 # -------------------------------------------------------------- bad input
 
 
+@pytest.mark.slow
 def test_bad_values_and_unknown_options_exit_nonzero(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     for args, needle in [
         (["--pop-size", "-5"], "--pop-size must be an int >= 4"),

@@ -133,6 +133,12 @@ class HalfCarRoadVectorEnv(VectorEnv):
     Observations ``(N, obs_dim)`` float32 (fresh each step), rewards ``(N,)``
     float64, terminations/truncations ``(N,)`` bool; ``infos`` holds the single
     env's step info batched over envs (dicts of arrays, with ``_key`` masks).
+
+    Arguments besides the env's options: ``num_envs``; ``autoreset_mode``
+    (``"same_step"``, default, or ``"next_step"``); ``road_prefetch`` (default False):
+    synthesise the roads the sub-envs will draw at their next reset on a background
+    thread (kernels/prefetch.py; the same episodes bit for bit, twice the road memory,
+    whole episodes faster and the steps between resets slower).
     """
 
     metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 100,
