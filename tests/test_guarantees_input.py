@@ -24,15 +24,6 @@ import halfcar_env as hc
 from halfcar_env.util.memory import set_memory_budget
 
 REPO = Path(__file__).resolve().parents[1]
-TINY_STUDY = ["--pop-size", "8", "--generations", "3", "--segment-length", "20", "--no-figures", "--quiet"]
-TINY_SUITE = """\
-suite: tiny
-version: 3
-defaults: {segment_length: 40.0, actuator: active, observation: sensors}
-scenarios:
-  - {name: C-20, road_classes: C, speed: 20.0}
-seeds: {public: [0, 1], held_out: [7]}
-"""
 
 
 def _quick_value_error(fn: Callable[[], Any], *fragments: str, limit: float = 2.0) -> str:

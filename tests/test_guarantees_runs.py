@@ -30,14 +30,6 @@ from halfcar_env.util import io as hio
 
 REPO = Path(__file__).resolve().parents[1]
 TINY_STUDY = ["--pop-size", "8", "--generations", "3", "--segment-length", "20", "--no-figures", "--quiet"]
-TINY_SUITE = """\
-suite: tiny
-version: 3
-defaults: {segment_length: 40.0, actuator: active, observation: sensors}
-scenarios:
-  - {name: C-20, road_classes: C, speed: 20.0}
-seeds: {public: [0, 1], held_out: [7]}
-"""
 
 
 def _files(d: Path) -> dict[str, bytes]:
@@ -254,13 +246,6 @@ def test_resume_of_an_intact_checkpoint_still_works(tmp_path: Path, finished_stu
 # ------------------------------------------------------------------ 6. leaderboard
 
 
-@pytest.fixture()
-def tiny_suite(tmp_path: Path) -> Path:
-    p = tmp_path / "tiny.yaml"
-    p.write_text(TINY_SUITE)
-    return p
-
-
 def _leaderboard(args: list[str], capsys) -> tuple[int, str]:
     from baselines.leaderboard import main
 
@@ -286,9 +271,9 @@ def test_leaderboard_rejects_a_corrupt_model(tmp_path: Path, tiny_suite: Path, k
     assert not out.exists()
 
 
-def test_leaderboard_suite_kwargs_are_validated(tmp_path: Path, capsys) -> None:
+def test_leaderboard_suite_kwargs_are_validated(tmp_path: Path, tiny_suite: Path, capsys) -> None:
     bad = tmp_path / "bad.yaml"
-    bad.write_text(TINY_SUITE.replace("speed: 20.0}", "speed: 20.0, actuator_delay: -3}"))
+    bad.write_text(tiny_suite.read_text().replace("speed: 20.0}", "speed: 20.0, actuator_delay: -3}"))
     out = tmp_path / "lb"
     code, err = _leaderboard(["--suite", str(bad), "--out", str(out), "--no-plots"], capsys)
     assert code == 2
@@ -296,7 +281,7 @@ def test_leaderboard_suite_kwargs_are_validated(tmp_path: Path, capsys) -> None:
     assert "actuator_delay must be an int >= 0" in line and str(bad) in line
     assert not out.exists()
     good = tmp_path / "good.yaml"
-    good.write_text(TINY_SUITE.replace("speed: 20.0}", "speed: 20.0, terminate_on_limit: true}"))
+    good.write_text(tiny_suite.read_text().replace("speed: 20.0}", "speed: 20.0, terminate_on_limit: true}"))
     code, err = _leaderboard(["--suite", str(good), "--policies", "skyhook", "--out", str(out), "--no-plots"], capsys)
     assert code == 0, err
     assert json.loads((out / "leaderboard.json").read_text())["scenarios"][0]["terminate_on_limit"] is True

@@ -13,23 +13,6 @@ import halfcar_env
 from baselines.leaderboard import OUTPUT_FILES, main
 from baselines.suites import SuiteError, load_suite
 
-# A two-episode suite keeps the CLI tests fast; the quick suite is exercised once.
-TINY = """\
-suite: tiny
-version: 3
-defaults: {segment_length: 40.0, actuator: active, observation: sensors}
-scenarios:
-  - {name: C-20, road_classes: C, speed: 20.0}
-seeds: {public: [0, 1], held_out: [7]}
-"""
-
-
-@pytest.fixture()
-def tiny_suite(tmp_path: Path) -> Path:
-    p = tmp_path / "tiny.yaml"
-    p.write_text(TINY)
-    return p
-
 
 def _run(args: list[str], capsys) -> tuple[int, str]:
     code = main([*args, "--no-progress"])
