@@ -11,7 +11,9 @@
     synthesis) and whole episodes with a fresh road per sub-env and episode (the
     default: synthesised at the reset, batched; and with the opt-in
     ``road_prefetch=True``, synthesised on a background thread while the lanes drive,
-    kernels/prefetch.py). Targets: stepping >= 0.6, whole fresh-road episodes >= 0.5.
+    kernels/prefetch.py); and with the opt-in ``road_bank=1000``, episodes cut from a
+    bank of pre-synthesised roads (kernels/bank.py; built once, outside the timing).
+    Targets: stepping >= 0.6, whole fresh-road episodes >= 0.5.
 
 (c) fresh-road synthesis per road: the batched path the vector env resets with
     (kernels/roads.py, all roads of a step synthesised together and sampled straight
@@ -43,6 +45,8 @@ from halfcar_env.envs.config import EnvConfig
 from halfcar_env.envs.vector import HalfCarRoadVectorEnv
 from halfcar_env.kernels.layout import LANES
 from halfcar_env.kernels.roads import sample_iso_roads
+
+BANK = 1000  # road_bank of the bank lines: 100 km of each class of the paper road, 197 MB
 
 
 def run_single(env: gym.Env, actions: np.ndarray) -> tuple[float, int]:
@@ -157,27 +161,32 @@ def main() -> None:
 
     # ---- (a) single env
     hc_env = gym.make("HalfCarRoad-v0")
-    hc_env.reset(seed=0)
-    resets = []
-    for _ in range(30):
-        t = time.perf_counter()
-        hc_env.reset()
-        resets.append(time.perf_counter() - t)
+    hc_bank = gym.make("HalfCarRoad-v0", road_bank=BANK)
+    resets: dict[gym.Env, list[float]] = {hc_env: [], hc_bank: []}
+    for env, times in resets.items():
+        env.reset(seed=0)
+        for _ in range(30):
+            t = time.perf_counter()
+            env.reset()
+            times.append(time.perf_counter() - t)
     pend = gym.make("Pendulum-v1")
     n_single = 3 * 1229  # three HalfCarRoad episodes, 18 Pendulum episodes
     a_hc = rng.uniform(-1, 1, (n_single, 2)).astype(np.float32)
     a_pd = rng.uniform(-2, 2, (n_single, 1)).astype(np.float32)
     run_single(hc_env, a_hc[:2000])  # compile / warm up
     run_single(pend, a_pd[:2000])
-    reset_ms = statistics.median(resets) * 1e3
+    reset_ms, bank_reset_ms = (statistics.median(times) * 1e3 for times in resets.values())
     res = interleave(args.rounds, {
         "halfcar": lambda: run_single(hc_env, a_hc)[0],
         "pendulum": lambda: run_single(pend, a_pd)[0],
+        "bank": lambda: run_single(hc_bank, a_hc)[0],
     })  # fmt: skip
     print(f"(a) single env, {n_single} steps incl. resets, median of {args.rounds} rounds")
     print(f"    HalfCarRoad-v0 {res['halfcar']:10,.0f} steps/s   ({1e6 / res['halfcar']:.2f} us/step, reset {reset_ms:.2f} ms)")
     print(f"    Pendulum-v1    {res['pendulum']:10,.0f} steps/s   ({1e6 / res['pendulum']:.2f} us/step)")
     print(f"    ratio HalfCarRoad / Pendulum = {res['halfcar'] / res['pendulum']:.2f}   (target >= 1.3)")
+    print(f"    ... road_bank={BANK}: {res['bank']:10,.0f} steps/s, ratio {res['bank'] / res['pendulum']:.2f} "
+          f"(reset {bank_reset_ms:.2f} ms)")
 
     # ---- (b) vector env
     n = args.num_envs
@@ -187,14 +196,16 @@ def main() -> None:
     fresh = HalfCarRoadVectorEnv(num_envs=n)
     fresh_pf = HalfCarRoadVectorEnv(num_envs=n, road_prefetch=True)
     fixed = HalfCarRoadVectorEnv(num_envs=n, road_seed=0)
+    banked = HalfCarRoadVectorEnv(num_envs=n, road_bank=BANK)
     cart = CartPoleVectorEnv(num_envs=n)
     run_vector(fixed, a_vec, 50)
     run_vector(cart, a_cp, 50)
-    keys = ("cart", "clean", "fixed", "fresh", "fresh_clean", "fresh_pf", "fresh_pf_clean")
+    run_vector(banked, a_vec, 50)  # builds the bank (once per process)
+    keys = ("cart", "clean", "fixed", "fresh", "fresh_clean", "fresh_pf", "fresh_pf_clean", "bank", "bank_clean")
     samples: dict[str, list[float]] = {k: [] for k in keys}
     for _ in range(max(1, args.rounds // 2)):
         samples["cart"].append(run_vector(cart, a_cp, 2000)[0])
-        for name, env in (("fixed", fixed), ("fresh", fresh), ("fresh_pf", fresh_pf)):
+        for name, env in (("fixed", fixed), ("fresh", fresh), ("fresh_pf", fresh_pf), ("bank", banked)):
             full, clean = run_vector(env, a_vec, n_vec)
             samples[name].append(full)
             samples["clean" if name == "fixed" else name + "_clean"].append(clean)
@@ -210,6 +221,9 @@ def main() -> None:
     print(f"    ... road_prefetch=True, steps without a reset      {med['fresh_pf_clean']:14,.0f}   ratio {med['fresh_pf_clean'] / cp:.2f}"
           "  (the next roads are synthesised beside the stepping)")
     print(f"    ... road_prefetch=True, whole episodes             {med['fresh_pf']:14,.0f}   ratio {med['fresh_pf'] / cp:.2f}")
+    print(f"    ... road_bank={BANK}, steps without a reset        {med['bank_clean']:14,.0f}   ratio {med['bank_clean'] / cp:.2f}")
+    print(f"    ... road_bank={BANK}, whole episodes               {med['bank']:14,.0f}   ratio {med['bank'] / cp:.2f}"
+          "  (episodes cut from a bank of pre-synthesised roads)")
     ser, par = (1e6 * c for c in fixed._batch._cost)
     print(f"    kernel wall time per step: serial {ser:.0f} us, parallel {par:.0f} us (medians of recent calls; "
           f"the cheaper runs)")

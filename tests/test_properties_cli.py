@@ -162,6 +162,7 @@ SHORT = {
         st.tuples(st.floats(0.0, 10.0), st.floats(5.0, 100.0)), min_size=1, max_size=3, unique_by=lambda k: k[0]
     ).map(sorted),
     "dt": st.sampled_from([1e-3, 5e-4, 2e-3]),
+    "road_bank": st.sampled_from([0, 2]),
     "control_dt": st.sampled_from([0.01, 0.02]),
     "preview_points": st.integers(1, 50),
     "actuator_delay": st.integers(0, 50),

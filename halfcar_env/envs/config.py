@@ -22,6 +22,7 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from ..kernels.backend import ROAD_PRECISIONS, LaneBatch
+from ..kernels.bank import BANK_RANGE, RoadBank, check_bank_length, road_bank
 from ..params import (
     DEFAULT_DESIGN,
     DT_RANGE,
@@ -117,6 +118,11 @@ class EnvConfig:
     road_seed: int | None = _option(None, doc="fixes the road (design mode: 0)", scenario=False)
     vary_road: bool = _option(True, doc="a new road per episode (default: not road_seed; design: False)",
                               scenario=False)  # fmt: skip
+    road_bank: int = _option(0, doc="0: a freshly synthesised road per episode; K in [2, 100000]: each segment a "
+                             "window, at an offset drawn each reset, of one pre-synthesised ISO road of its class "
+                             "K segments long (faster resets, correlated episodes; README \"Road banks\")",
+                             scenario=False)  # fmt: skip
+    road_bank_seed: int = _option(0, doc="seed of the road bank's roads (with road_bank)", scenario=False)
     reward_weights: tuple[float, ...] = _option(tuple(DEFAULT_REWARD_WEIGHTS.values()),
                                                 doc="dict of the weights of seat_acc, tire_front, tire_rear, effort")
     travel_limit: float = _option(0.08, doc="suspension travel limit", unit="m")
@@ -255,6 +261,7 @@ class EnvConfig:
         if out["speed_profile"] is not None and "speed" in kwargs:
             raise ValueError("pass speed (constant) or speed_profile, not both")
         out["vary_road"], out["road_seed"] = _road_choice(out["mode"], kwargs.get("vary_road"), k["road_seed"])
+        out["road_bank"], out["road_bank_seed"] = _road_bank(out, k["road_bank"], k["road_bank_seed"], k)
         out["reward_weights"] = _reward_weights(out["mode"], kwargs.get("reward_weights"))
         out["travel_limit"] = real("travel_limit", k["travel_limit"], TRAVEL_RANGE)
         out["terminate_on_limit"] = flag("terminate_on_limit", k["terminate_on_limit"])
@@ -358,6 +365,25 @@ def _lengths(name: str, value: Any, n: int) -> float | tuple[float, ...]:
     """One length for every class (kept a number) or one per class."""
     vals = check_segment_lengths(value, n, name)
     return vals[0] if np.ndim(value) == 0 else vals
+
+
+def _road_bank(out: Mapping[str, Any], count: Any, bank_seed: Any, k: Mapping[str, Any]) -> tuple[int, int]:
+    """(road_bank, road_bank_seed): 0 or a count in BANK_RANGE, for varied ISO roads at a constant speed."""
+    lo, hi = BANK_RANGE
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not (count == 0 or lo <= count <= hi):
+        raise ValueError(f"road_bank must be 0 (off) or an int in [{lo}, {hi}], got {shown(count)}")
+    s = seed("road_bank_seed", bank_seed, optional=False)
+    assert s is not None
+    if count:
+        clash = [why for why, bad in (("mode='design'", out["mode"] == "design"),
+                                      ("a fixed road (road_seed / vary_road=False)", not out["vary_road"]),
+                                      ("speed_profile", out["speed_profile"] is not None),
+                                      ("road_events", bool(k["road_events"]))) if bad]  # fmt: skip
+        if clash:
+            raise ValueError(f"road_bank draws varied ISO roads at a constant speed in mode='control'; "
+                             f"it does not combine with {', '.join(clash)}")  # fmt: skip
+        check_bank_length(int(count), out["segment_length"])
+    return int(count), s
 
 
 def _road_choice(mode: str, vary: Any, road_seed: Any) -> tuple[bool, int | None]:
@@ -475,6 +501,19 @@ def episode_road(cfg: EnvConfig, rng: np.random.Generator, opts: Mapping[str, An
         assert cfg.road_seed is not None
         road_seed = cfg.road_seed
     return classes, seg, int(road_seed)
+
+
+def episode_bank(cfg: EnvConfig, opts: Mapping[str, Any]) -> RoadBank | None:
+    """The road bank a new episode cuts its road from, or None for a synthesised road
+    (``road_bank=0``, or ``options['seed']`` naming a road). Reset options may change the
+    classes, segment lengths and speed: their bank is built on first use."""
+    if not cfg.road_bank or opts.get("seed") is not None or "road" in opts:
+        return None
+    classes = opts.get("road_classes", cfg.road_classes)
+    seg = opts.get("segment_length", cfg.segment_length)
+    speed = opts.get("speed", cfg.speed)
+    return road_bank(classes, seg, cfg.road_bank, cfg.road_bank_seed, speed, cfg.dt, cfg.params.wheelbase,
+                     ROAD_PRECISIONS[cfg.road_precision])  # fmt: skip
 
 
 def draw_road_seed(rng: np.random.Generator) -> int:

@@ -16,6 +16,7 @@ from gymnasium.envs.registration import EnvSpec
 from numpy.typing import ArrayLike, NDArray
 
 from ..kernels import layout as L
+from ..kernels.bank import RoadBank
 from ..params import DEFAULT_DESIGN, design_from_unit
 from ..road import DEFAULT_BAND, Road, SpeedProfile
 from ..simulate import evaluate_designs
@@ -25,6 +26,7 @@ from .config import (
     arguments_table,
     draw_road,
     env_options,
+    episode_bank,
     episode_road,
     episode_speed_check,
     parse_reset_options,
@@ -180,7 +182,8 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
         self._ref_objectives: tuple[Road, float | SpeedProfile, NDArray[np.float64]] | None = None
         self._checked: set[tuple[Any, Any]] = {(DEFAULT_BAND, cfg.speed)}
         self._road: Road | None = None  # the episode's Road, built on first use for ISO roads
-        self._road_spec: tuple[str, Any, int] | None = None  # (classes, segment lengths, seed)
+        # (classes, segment lengths, seed) of an ISO road, or (bank, offsets) of a road-bank episode
+        self._road_spec: tuple[str, Any, int] | tuple[RoadBank, NDArray[np.int64]] | None = None
         self.road_seed: int | None = None
         self.speed: float | SpeedProfile = cfg.drive_speed  # this episode's (options['speed'] may change it)
         self.episode_params = cfg.params  # this episode's vehicle (randomize draws it at reset)
@@ -228,7 +231,8 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
 
     @property
     def _road_seed_info(self) -> int:
-        """info["road_seed"]: the episode road's seed, -1 for a Road given in reset options."""
+        """info["road_seed"]: the episode road's seed, -1 for a Road given in reset options or a
+        road-bank episode."""
         return -1 if self.road_seed is None else self.road_seed
 
     # -- reset ---------------------------------------------------------------------
@@ -245,6 +249,11 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
             self._road, self._road_spec = road, None
             if batch is not None:  # resampled only when the road or the speed changed (LaneBatch checks)
                 batch.load_road([0], road, speed, cfg.dt, cfg.params.wheelbase, shared=True)
+        elif (bank := episode_bank(cfg, opts)) is not None:  # windows of the road bank (kernels/bank.py)
+            episode_speed_check(cfg, DEFAULT_BAND, speed, self._checked)
+            offsets = bank.draw_offsets(self.np_random)
+            batch.load_bank_roads([0], bank, offsets[None], shared=True)
+            self._road, self._road_spec, road_seed = None, (bank, offsets), None
         else:  # an ISO road by its seed: synthesised straight into the table, no Road object
             classes, seg, road_seed = episode_road(cfg, self.np_random, opts)
             episode_speed_check(cfg, DEFAULT_BAND, speed, self._checked)
@@ -307,8 +316,11 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
     def road(self) -> Road | None:
         """The episode's road (None before the first reset); an ISO road is synthesised on
         first access (the kernel's tables are sampled without it)."""
-        if self._road is None and self._road_spec is not None:
-            classes, seg, seed = self._road_spec
+        spec = self._road_spec
+        if self._road is None and spec is not None and isinstance(spec[0], RoadBank):
+            self._road = spec[0].episode_road(spec[1])  # a road-bank episode: the spline through its samples
+        elif self._road is None and spec is not None and len(spec) == 3:
+            classes, seg, seed = spec
             key = (classes, seg, seed)
             self._road = self._road_cache.get(key) or Road.iso8608(classes, seg, seed=seed)
             if not self.config.vary_road:  # the fixed road: keep it

@@ -36,6 +36,7 @@ from gymnasium.vector.utils import batch_space
 from numpy.typing import ArrayLike, NDArray
 
 from ..kernels import layout as L
+from ..kernels.bank import RoadBank
 from ..params import DEFAULT_DESIGN, design_from_unit
 from ..road import DEFAULT_BAND, Road, SpeedProfile
 from ..road.speed import top_speed
@@ -45,6 +46,7 @@ from ..util.validate import flag
 from .config import (
     EnvConfig,
     draw_road,
+    episode_bank,
     episode_road,
     episode_speed_check,
     next_road_seed,
@@ -150,6 +152,9 @@ class HalfCarRoadVectorEnv(VectorEnv):
             raise ValueError(f"num_envs must be an int >= 1, got {num_envs!r}")
         self.road_prefetch = flag("road_prefetch", road_prefetch)
         self.config = cfg = EnvConfig.from_kwargs(**kwargs)
+        if self.road_prefetch and cfg.road_bank:
+            raise ValueError("road_prefetch synthesises the next fresh roads ahead; road_bank needs no synthesis "
+                             "at resets: pass one of them")  # fmt: skip
         self.num_envs = n = int(num_envs)
         # before anything is allocated: spaces, lanes and per-step arrays (~2 kB per env), and
         # in control mode with varied roads every sub-env's own float32 road table
@@ -168,7 +173,8 @@ class HalfCarRoadVectorEnv(VectorEnv):
         self._rngs: list[np.random.Generator | None] = [None] * n
         self._road_cache: dict[Any, Road] = {}
         self._roads: list[Road | None] = [None] * n  # kept for rendering / design mode
-        self._road_specs: list[tuple[str, Any, int] | None] = [None] * n  # (classes, lengths, seed)
+        # (classes, lengths, seed) of an ISO road, or (bank, offsets) of a road-bank episode
+        self._road_specs: list[tuple[str, Any, int] | tuple[RoadBank, NDArray[np.int64]] | None] = [None] * n
         self.road_seeds = np.full(n, -1, dtype=np.int64)  # -1: a Road given in options
         self.speeds = np.full(n, cfg.speed)
         self._checked: set[tuple[Any, Any]] = {(DEFAULT_BAND, cfg.speed)}
@@ -239,10 +245,18 @@ class HalfCarRoadVectorEnv(VectorEnv):
         straight into the lane tables; a Road object only where rendering needs one."""
         cfg = self.config
         episode_speed_check(cfg, DEFAULT_BAND, speed, self._checked)
+        assert self._batch is not None
+        bank = None if shared else episode_bank(cfg, opts)
+        if bank is not None:  # windows of the road bank, an offset draw per lane (kernels/bank.py)
+            offsets = np.array([bank.draw_offsets(self._rng(int(i))) for i in ids])
+            self._batch.load_bank_roads(ids, bank, offsets)
+            self.road_seeds[ids] = -1
+            for i, off in zip(ids, offsets):
+                self._road_specs[i], self._roads[i] = (bank, off), None
+            return
         specs = [episode_road(cfg, self._rng(int(i)), opts) for i in (ids[:1] if shared else ids)]
         classes, seg, _ = specs[0]
         seeds = [s for _, _, s in specs]
-        assert self._batch is not None
         self._batch.load_iso_roads(ids, seeds, classes, seg, speed, cfg.dt, cfg.params.wheelbase, shared=shared)
         self.road_seeds[ids] = seeds[0] if shared else seeds
         for i, spec in zip(ids, specs * len(ids) if shared else specs):
@@ -299,7 +313,10 @@ class HalfCarRoadVectorEnv(VectorEnv):
             spec = self._road_specs[i]
             if spec is None:
                 raise RuntimeError("call reset() before step()")
-            road = self._roads[i] = Road.iso8608(spec[0], spec[1], seed=spec[2])
+            if isinstance(spec[0], RoadBank):  # a road-bank episode: the spline through its samples
+                road = self._roads[i] = spec[0].episode_road(spec[1])
+            else:
+                road = self._roads[i] = Road.iso8608(spec[0], spec[1], seed=spec[2])
         return road
 
     # -- step ------------------------------------------------------------------------------

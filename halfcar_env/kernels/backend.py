@@ -25,6 +25,7 @@ import time
 from collections.abc import Sequence
 from typing import Any, Final, Protocol
 
+import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -33,6 +34,7 @@ from ..params import VehicleParams
 from ..road import Road, SpeedProfile
 from ..road.speed import top_speed
 from ..util.memory import check_memory
+from .bank import RoadBank
 from .constants import ControlSettings, kernel_constants, lane_physics
 from .interval import gather_states, interval_parallel, interval_serial, reset_lanes, set_coefficients, set_physics
 from .layout import CONTROL_ROWS, LANE_K, LANE_NLEN, LANE_ROAD, LANES, N_LANE_INTS, N_OUT, N_PHYS, N_STATE, N_VEC
@@ -236,8 +238,22 @@ class LaneBatch:
             got, self.own = self.prefetch.take(ids, seeds, key, n, self.own)
             if not got.all():
                 rest = [int(s) for s, g in zip(seeds, got) if not g]
-                sample_iso_roads(rest, classes, segment_length, speed, dt, wheelbase, self.own, ids[~got])
+                sample_iso_roads(rest, classes, segment_length, speed, dt, wheelbase, self.own, ids[~got],
+                                 threads=_threads(len(rest)))  # fmt: skip
         self._mark(ids, n, speed * dt, shared)
+
+    def load_bank_roads(self, lane_ids: ArrayLike, bank: RoadBank, offsets: ArrayLike, shared: bool = False) -> None:
+        """Lanes ``lane_ids`` drive the episodes of ``bank`` at ``offsets`` (roads, segments)
+        (kernels/bank.py: windows copied into the tables, no synthesis). ``shared=True``
+        (one lane, the single env): into the shared table."""
+        ids = np.atleast_1d(np.asarray(lane_ids, dtype=np.int64))
+        if shared:
+            bank.fill(self._shared_capacity(bank.n)[None], None, np.asarray(offsets))
+            self._shared_src = None  # no longer a named road: the next load_road / load_iso_roads refills it
+        else:
+            self._own_capacity(bank.n)
+            bank.fill(self.own, ids, np.asarray(offsets), threads=_threads(ids.size))
+        self._mark(ids, bank.n, bank.speed * bank.dt, shared)
 
     def prefetch_iso_roads(self, lane_ids: ArrayLike, seeds: Sequence[int], classes: str, segment_length: Any,
                            speed: float, dt: float, wheelbase: float) -> None:  # fmt: skip
@@ -368,6 +384,12 @@ class LaneBatch:
     def sample_index(self) -> NDArray[np.int64]:
         """The current sample index k of every lane (t = k dt)."""
         return self.lanes[:, LANE_K].copy()
+
+
+def _threads(n_roads: int) -> int:
+    """Threads for synthesising or filling n_roads tables: numba's thread count for a few
+    blocks or more (the batch's kernels use as many), else 1."""
+    return nb.get_num_threads() if n_roads >= 2 * LANES else 1
 
 
 def _road_key(classes: str, segment_length: Any, speed: float, dt: float, wheelbase: float) -> tuple[Any, ...]:
