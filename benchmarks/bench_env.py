@@ -17,8 +17,9 @@
 
 (c) fresh-road synthesis per road: the batched path the vector env resets with
     (kernels/roads.py, all roads of a step synthesised together and sampled straight
-    into the lane tables) against the per-road path (Road.iso8608 + sample_table +
-    the copy into a lane), side by side at 1, 16, 64 and 1024 roads; and the single env's
+    into the lane tables; on one thread, and on numba's thread count as the vector env
+    runs it for 32 roads or more) against the per-road path (Road.iso8608 +
+    sample_table + the copy into a lane), side by side at 1, 16, 64 and 1024 roads; and the single env's
     reset time. Memory of the per-lane road tables at N envs.
 (d) stable-baselines3 PPO, end-to-end training steps/s on HalfCarRoad-v0 through
     ``make_vec_env`` (SB3's DummyVecEnv of single envs) and through
@@ -37,6 +38,7 @@ import time
 from collections.abc import Callable
 
 import gymnasium as gym
+import numba as nb
 import numpy as np
 from gymnasium.envs.classic_control.cartpole import CartPoleVectorEnv
 
@@ -79,6 +81,9 @@ def run_vector(env: gym.vector.VectorEnv, actions: np.ndarray, n_steps: int) -> 
             clean += dt
             clean_steps += 1
     total = time.perf_counter() - t0
+    batch = getattr(env, "_batch", None)
+    if batch is not None:  # road_prefetch: its next episode's roads, untimed, must not slow the env measured next
+        batch.prefetch.wait()
     return n * n_steps / total, (n * clean_steps / clean if clean_steps else float("nan"))
 
 
@@ -106,9 +111,11 @@ def synthesis(rounds: int) -> None:
             return (time.perf_counter() - t) / min(m, 64) * 1e6
 
         batched()
-        res = interleave(rounds, {"batched": batched, "per_road": per_road})
+        res = interleave(rounds, {"batched": batched, "per_road": per_road,
+                                  "threads": lambda b=batched: b(threads=nb.get_num_threads())})  # fmt: skip
         print(f"    {m:5d} roads: batched {res['batched']:7.0f} us, per road {res['per_road']:7.0f} us, "
-              f"speed-up {res['per_road'] / res['batched']:.2f}x")
+              f"speed-up {res['per_road'] / res['batched']:.2f}x; batched on {nb.get_num_threads()} threads "
+              f"(the vector env's resets of >= 32 roads) {res['threads']:7.0f} us")
     print(f"    road tables: {n * 4 * 4 / 1e3:.0f} kB per env, {1024 * n * 16 / 1e6:.0f} MB at 1024 envs (float32)")
 
 

@@ -194,6 +194,29 @@ def equilibrium_state(
     return S0
 
 
+def equilibrium_states(design: NDArray[np.float64], params: VehicleParams, road0: NDArray[np.float64]
+                       ) -> NDArray[np.float64]:  # fmt: skip
+    """Rest states (15, m) of one design on m road starts ``road0`` (m, 4) ``[z_Rf, dz_Rf/dt,
+    z_Rr, dz_Rr/dt]``: :func:`equilibrium_state` of each row, with the same arithmetic (one
+    batched solve of the same K for every row that is not a rigid lift), the same bits."""
+    m = road0.shape[0]
+    z_f, zd_f, z_r, zd_r = road0.T
+    x0 = np.empty((N_DOF, m))
+    rigid = z_f == z_r
+    x0[:, rigid] = np.array([z_f[rigid], z_f[rigid], np.zeros(int(rigid.sum())), z_f[rigid], z_f[rigid]])
+    if not rigid.all():
+        K = stiffness_matrix(design[None, :], params)  # (1, 5, 5): the same matrix for every row
+        rhs = np.zeros((int((~rigid).sum()), N_DOF))
+        rhs[:, 3] = params.k_tf * z_f[~rigid]
+        rhs[:, 4] = params.k_tr * z_r[~rigid]
+        x0[:, ~rigid] = np.linalg.solve(np.broadcast_to(K, (rhs.shape[0], N_DOF, N_DOF)), rhs[..., None])[..., 0].T
+    S0 = np.zeros((3 * N_DOF, m))
+    S0[0:N_DOF] = x0
+    S0[2 * N_DOF + 3] = params.c_tf * zd_f / params.m_tf
+    S0[2 * N_DOF + 4] = params.c_tr * zd_r / params.m_tr
+    return S0
+
+
 def max_stable_dt(designs: ArrayLike, params: VehicleParams | None = None, samples_per_period: float = 10.0) -> float:
     """Largest time step [s] that resolves every design's highest mode.
 

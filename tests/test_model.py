@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import halfcar_env as hc
-from halfcar_env.model import connectivity, max_stable_dt
+from halfcar_env.model import connectivity, equilibrium_state, equilibrium_states, max_stable_dt
 
 P = hc.VehicleParams()
 
@@ -100,3 +100,17 @@ def test_vehicle_params_validate() -> None:
         hc.VehicleParams(m_s=-1.0)
     with pytest.raises(ValueError, match="shape"):
         hc.stiffness_matrix(np.ones(5), P)
+
+
+def test_batched_equilibrium_is_the_per_row_one_bit_for_bit() -> None:
+    """The lane reset's batched rest states (one solve for every road start) equal
+    equilibrium_state row by row, rigid lifts (z_Rf == z_Rr) included."""
+    rng = np.random.default_rng(3)
+    road0 = rng.normal(0.0, 0.02, (40, 4))
+    road0[[4, 9], 2] = road0[[4, 9], 0]  # rigid lifts
+    road0[7] = 0.0
+    for design in (np.asarray(hc.DEFAULT_DESIGN, dtype=float), np.asarray(hc.DESIGN_LOWER, dtype=float)):
+        got = equilibrium_states(design, hc.VehicleParams(), road0)
+        want = np.stack([equilibrium_state(design[None], hc.VehicleParams(), *r)[:, 0] for r in road0.tolist()], axis=1)
+        assert got.shape == (15, 40)
+        np.testing.assert_array_equal(got, want)
