@@ -97,9 +97,10 @@ def synthesis(rounds: int) -> None:
         own = np.zeros((-(-m // LANES), n, 4, LANES), dtype=np.float32)
         seeds = list(range(m))
 
-        def batched(m: int = m, seeds: list[int] = seeds, own: np.ndarray = own) -> float:
+        def batched(m: int = m, seeds: list[int] = seeds, own: np.ndarray = own, threads: int = 1) -> float:
             t = time.perf_counter()
-            sample_iso_roads(seeds, cfg.road_classes, cfg.segment_length, cfg.speed, cfg.dt, wb, own, np.arange(m))
+            sample_iso_roads(seeds, cfg.road_classes, cfg.segment_length, cfg.speed, cfg.dt, wb, own, np.arange(m),
+                             threads=threads)  # fmt: skip
             return (time.perf_counter() - t) / m * 1e6
 
         def per_road(m: int = m, seeds: list[int] = seeds, own: np.ndarray = own) -> float:

@@ -181,6 +181,23 @@ def test_new_road_every_reset_unless_fixed() -> None:
         make(road_seed=5, vary_road=True)
 
 
+def test_steps_build_no_road_objects(monkeypatch: pytest.MonkeyPatch) -> None:
+    """An episode's ISO road is synthesised once, into the lane table at reset: stepping must
+    not synthesise it again as a Road (it did on every episode's first step, ~1 ms); the Road
+    is built only when asked for (env.road, rendering)."""
+    env = make(segment_length=20.0)
+    env.reset(seed=0)
+    built = []
+    original = hc.Road.iso8608
+    monkeypatch.setattr(hc.Road, "iso8608", classmethod(lambda cls, *a, **k: built.append(a) or original(*a, **k)))
+    for _ in range(3):
+        env.reset()
+        for _ in range(5):
+            env.step(np.zeros(2, np.float32))
+    assert built == []
+    assert env.unwrapped.road is not None and len(built) == 1
+
+
 @pytest.mark.parametrize("wrapped", [False, True])
 @pytest.mark.parametrize("kwargs", [{"actuator": "semi_active", "actuator_lag": 0.01, "actuator_delay": 1,
                                      "preview_distance": 1.0}, MODES["realistic"]])

@@ -284,8 +284,8 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"action must have shape {self._act_shape}, got {a.shape}")
         if self._design_mode:
             return self._design_step(a)
-        if self._batch is None or self.road is None:
-            raise RuntimeError("call reset() before step()")
+        if self._batch is None or (self._road is None and self._road_spec is None):  # not self.road: that
+            raise RuntimeError("call reset() before step()")  # would synthesise a Road the step does not need
         obs_n, out, vec = self._batch.step(a.reshape(1, 2))
         v = out[:, 0].tolist()
         obs = obs_n[0]
