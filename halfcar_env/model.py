@@ -199,6 +199,7 @@ def equilibrium_states(design: NDArray[np.float64], params: VehicleParams, road0
     """Rest states (15, m) of one design on m road starts ``road0`` (m, 4) ``[z_Rf, dz_Rf/dt,
     z_Rr, dz_Rr/dt]``: :func:`equilibrium_state` of each row, with the same arithmetic (one
     batched solve of the same K for every row that is not a rigid lift), the same bits."""
+    road0 = np.asarray(road0, dtype=np.float64)  # float64 arithmetic, as equilibrium_state's floats
     m = road0.shape[0]
     z_f, zd_f, z_r, zd_r = road0.T
     x0 = np.empty((N_DOF, m))

@@ -215,7 +215,7 @@ PLAUSIBLE: dict[str, st.SearchStrategy[Any]] = {
     "speed": st.floats(0.1, 100.0),
     "road_seed": st.one_of(st.none(), st.integers(0, 2**63 - 1)),
     "vary_road": st.one_of(st.booleans(), st.none()),
-    "road_bank": st.sampled_from([0, 0, 2, 1000]),  # built at a reset without options["road"] only
+    "road_bank": st.sampled_from([0, 0, 2, 7]),  # built at a reset without options["road"]: kept small
     "road_bank_seed": st.integers(0, 2**63 - 1),
     "reward_weights": st.dictionaries(
         st.sampled_from(["seat_acc", "tire_front", "tire_rear", "effort"]), st.floats(0.0, 1e6), max_size=4

@@ -114,3 +114,10 @@ def test_batched_equilibrium_is_the_per_row_one_bit_for_bit() -> None:
         want = np.stack([equilibrium_state(design[None], hc.VehicleParams(), *r)[:, 0] for r in road0.tolist()], axis=1)
         assert got.shape == (15, 40)
         np.testing.assert_array_equal(got, want)
+    tables = road0.astype(np.float32)  # a float32 road table's start: float64 arithmetic all the same
+    want = np.stack([equilibrium_state(design[None], hc.VehicleParams(), *r)[:, 0] for r in tables.tolist()], axis=1)
+    np.testing.assert_array_equal(equilibrium_states(design, hc.VehicleParams(), tables), want)
+    rigid = np.repeat(road0[:3, :1], 4, axis=1)  # every row a rigid lift
+    want = np.stack([equilibrium_state(design[None], hc.VehicleParams(), *r)[:, 0] for r in rigid.tolist()], axis=1)
+    np.testing.assert_array_equal(equilibrium_states(design, hc.VehicleParams(), rigid), want)
+    assert equilibrium_states(design, hc.VehicleParams(), np.zeros((0, 4))).shape == (15, 0)

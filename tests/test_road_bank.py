@@ -7,6 +7,9 @@ roads, and the env paths (single, vector, options, errors) as users meet them.
 
 from __future__ import annotations
 
+import multiprocessing
+import pickle
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -16,20 +19,22 @@ import halfcar_env as hc
 from halfcar_env.envs.single import HalfCarRoadEnv
 from halfcar_env.envs.vector import HalfCarRoadVectorEnv
 from halfcar_env.kernels.bank import BANK_RANGE, _bank_road, road_bank
+from halfcar_env.util.memory import set_memory_budget
 
 V, DT = 24.4, 1e-3
 WB = hc.VehicleParams().wheelbase
 SMALL = {"road_classes": "ABC", "segment_length": 20.0}
 
 
-def _expected(bank_seed: int, classes: str, seg: float, count: int, offsets: np.ndarray) -> np.ndarray:
+def _expected(bank_seed: int, classes: str, lengths: tuple[float, ...], count: int, offsets: np.ndarray) -> np.ndarray:
     """The episode's [z_f, dz_f/dt, z_r, dz_r/dt] from the module docstring's mapping, evaluated on
     the bank's Road objects (not the bank's sampled tables)."""
-    roads = [_bank_road(c, count * seg, bank_seed) for c in classes]
+    roads = [_bank_road(c, count * seg, bank_seed) for c, seg in zip(classes, lengths)]
     s = V * DT
-    n = int(np.floor(len(classes) * seg / V / DT + 1e-9)) + 1
+    bounds = np.concatenate(([0.0], np.cumsum(lengths)))
+    n = int(np.floor(bounds[-1] / V / DT + 1e-9)) + 1
     x = V * (np.arange(n) * DT)
-    k0 = [int(np.argmax(x >= q * seg)) if q else 0 for q in range(len(classes))] + [n]
+    k0 = [int(np.argmax(x >= bounds[q])) if q else 0 for q in range(len(classes))]
     shift = [(offsets[q] - k0[q]) * s for q in range(len(classes))]
     delta = [0.0]
     for q in range(1, len(classes)):
@@ -47,15 +52,21 @@ def _expected(bank_seed: int, classes: str, seg: float, count: int, offsets: np.
     return out
 
 
-@pytest.mark.parametrize("classes", ["ABC", "C", "CA"])
-def test_windows_are_the_bank_roads_at_the_drawn_offsets(classes: str) -> None:
-    bank = road_bank(classes, 20.0, 5, 7, V, DT, WB, np.float64)
-    offsets = np.array([bank.draw_offsets(np.random.default_rng(r)) for r in range(3)])
+@pytest.mark.parametrize(
+    ("classes", "lengths"),
+    [("ABC", (20.0,) * 3), ("C", (20.0,)), ("CA", (20.0, 20.0)), ("CCC", (20.0,) * 3),  # one bank road for all
+     ("BD", (20.0, 2.0)),  # the last segment shorter than the wheelbase: the rear never reaches it
+     ("ABA", (20.0, 30.0, 10.0))],  # per-segment lengths, a class twice with two lengths
+)  # fmt: skip
+def test_windows_are_the_bank_roads_at_the_drawn_offsets(classes: str, lengths: tuple[float, ...]) -> None:
+    bank = road_bank(classes, lengths, 5, 7, V, DT, WB, np.float64)
+    drawn = [bank.draw_offsets(np.random.default_rng(r)) for r in range(3)]
+    offsets = np.array([np.zeros_like(bank.max_offset), bank.max_offset, *drawn])  # the extremes and 3 draws
     assert (offsets >= 0).all() and (offsets <= bank.max_offset).all()
-    out = np.empty((3, bank.n, 4))
+    out = np.empty((len(offsets), bank.n, 4))
     bank.fill(out, None, offsets)
-    for r in range(3):
-        want = _expected(7, classes, 20.0, 5, offsets[r])
+    for r in range(len(offsets)):
+        want = _expected(7, classes, lengths, 5, offsets[r])
         np.testing.assert_allclose(out[r, :, 0::2], want[:, 0::2], rtol=0, atol=1e-12)  # heights [m]
         np.testing.assert_allclose(out[r, :, 1::2], want[:, 1::2], rtol=0, atol=1e-10)  # vertical speeds [m/s]
 
@@ -97,7 +108,7 @@ def test_bank_episodes_have_the_statistics_of_fresh_roads() -> None:
 
 
 def test_same_seed_same_episodes_single_and_vector() -> None:
-    n = 4
+    n = 4  # fills lane by lane
     vec = HalfCarRoadVectorEnv(num_envs=n, road_bank=5, **SMALL)
     obs_v, _ = vec.reset(seed=11)
     singles = [gym.make("HalfCarRoad-v0", road_bank=5, **SMALL) for _ in range(n)]
@@ -126,6 +137,68 @@ def test_same_seed_same_episodes_single_and_vector() -> None:
     assert not np.array_equal(first._batch.road_inputs(1), first._batch.road_inputs(2))  # other offsets
 
 
+def test_many_lanes_fill_on_threads_as_single_envs() -> None:
+    """33 lanes (three blocks, one partial: the threaded fill) against 33 single envs."""
+    n = 33
+    vec = HalfCarRoadVectorEnv(num_envs=n, road_bank=5, **SMALL)
+    obs_v, _ = vec.reset(seed=5)
+    singles = [HalfCarRoadEnv(road_bank=5, **SMALL) for _ in range(n)]
+    obs_s = np.array([e.reset(seed=5 + i)[0] for i, e in enumerate(singles)])
+    np.testing.assert_array_equal(obs_v, obs_s)
+    for i, e in enumerate(singles):
+        np.testing.assert_array_equal(vec._batch.road_inputs(i), e._batch.road_inputs(0))
+    offsets = np.array([vec._road_specs[i][1] for i in range(n)])
+    assert len({tuple(o) for o in offsets}) == n  # every lane its own window
+
+
+def test_pickles_rebuild_the_bank_instead_of_copying_it() -> None:
+    env = HalfCarRoadEnv(road_bank=200, **SMALL)  # a 7.9 MB bank
+    env.reset(seed=2)
+    for _ in range(5):
+        env.step(np.full(2, 0.3, np.float32))
+    blob = pickle.dumps(env)
+    assert len(blob) < 1_000_000
+    clone = pickle.loads(blob)
+    assert clone._road_spec[0] is env._road_spec[0]  # the process's cached bank
+    for _ in range(100):  # through the next reset
+        a = np.full(2, -0.2, np.float32)
+        o1, r1, t1, u1, _ = env.step(a)
+        o2, r2, t2, u2, _ = clone.step(a)
+        np.testing.assert_array_equal(o1, o2)
+        assert (r1, t1, u1) == (r2, t2, u2)
+        if t1 or u1:
+            np.testing.assert_array_equal(env.reset()[0], clone.reset()[0])
+
+
+def test_float64_tables_are_the_float64_windows() -> None:
+    env = HalfCarRoadEnv(road_bank=5, road_precision="float64", **SMALL)
+    env.reset(seed=4)
+    bank, offsets = env._road_spec
+    want = np.empty((1, bank.n, 4))
+    road_bank("ABC", 20.0, 5, 0, V, DT, WB, np.float64).fill(want, None, offsets[None])
+    np.testing.assert_array_equal(env._batch.road_inputs(0), want[0])
+
+
+def test_a_forked_child_resets_many_lanes() -> None:
+    """The fill's thread pool is made again in a child (an inherited executor has no threads)."""
+    vec = HalfCarRoadVectorEnv(num_envs=32, road_bank=5, **SMALL)
+    vec.reset(seed=0)
+    fresh = HalfCarRoadVectorEnv(num_envs=32, **SMALL)
+    fresh.reset(seed=0)
+    ctx = multiprocessing.get_context("fork")
+    child = ctx.Process(target=_reset_in_child)
+    child.start()
+    child.join(120)
+    if child.is_alive():
+        child.kill()
+    assert child.exitcode == 0
+
+
+def _reset_in_child() -> None:
+    for kwargs in ({"road_bank": 5}, {}):
+        HalfCarRoadVectorEnv(num_envs=32, **SMALL, **kwargs).reset(seed=1)
+
+
 def test_reset_options_and_infos() -> None:
     env = HalfCarRoadEnv(road_bank=5, **SMALL)
     _, info = env.reset(seed=0)
@@ -136,10 +209,15 @@ def test_reset_options_and_infos() -> None:
     assert info["road_seed"] == 5
     want = hc.Road.iso8608("ABC", 20.0, seed=5).sample_table(V, DT, WB, dtype=np.float32)
     np.testing.assert_array_equal(env._batch.road_inputs(0), want)
-    env.reset(options={"speed": 15.0, "road_classes": "B"})  # another layout and speed: its own bank
-    assert env._batch.road_inputs(0).shape[0] == int(np.floor(20.0 / 15.0 / DT + 1e-9)) + 1
+    _, info = env.reset(options={"speed": 15.0, "road_classes": "B"})  # another layout and speed: its own bank
+    assert info["road_seed"] == -1
+    other = road_bank("B", 20.0, 5, 0, 15.0, DT, WB)
+    assert env._road_spec[0] is other
+    want = np.empty((1, other.n, 4), np.float32)
+    other.fill(want, None, env._road_spec[1][None])
+    np.testing.assert_array_equal(env._batch.road_inputs(0), want[0])
     env.reset()
-    assert env._batch.road_inputs(0).shape[0] == int(np.floor(60.0 / V / DT + 1e-9)) + 1
+    assert env._road_spec[0] is env._bank[0] and env._batch.road_inputs(0).shape[0] == env._bank[0].n
 
 
 @pytest.mark.parametrize(
@@ -165,17 +243,26 @@ def test_bad_bank_options_are_refused(kwargs: dict[str, object], match: str) -> 
 
 
 def test_bank_errors_name_the_problem() -> None:
+    """At construction, before any synthesis (and for banks of reset options, at that reset)."""
     with pytest.raises(ValueError, match="road_prefetch .* road_bank .* pass one of them"):
         HalfCarRoadVectorEnv(num_envs=2, road_bank=5, road_prefetch=True)
-    with pytest.raises(ValueError, match=r"road_bank=2 is too short for segments of \[2.0, 2.0, 2.0\] m"):
-        road_bank("CCC", 2.0, 2, 0, V, DT, WB)  # the rear wheel leaves segment 0 after 5 m, the bank road is 4 m
+    with pytest.raises(ValueError, match=r"road_bank=2 is too short for segments of \[2.0, 2.0, 2.0\] m: "
+                                         r".*use road_bank >= 3"):  # fmt: skip
+        HalfCarRoadEnv(road_bank=2, road_classes="CCC", segment_length=2.0)  # the rear leaves segment 0 after 5 m
+    HalfCarRoadEnv(road_bank=3, road_classes="CCC", segment_length=2.0).reset(seed=0)  # the K it names works
     with pytest.raises(ValueError, match=r"bank roads of 1e\+07 m; .* use road_bank <= 1000"):
         HalfCarRoadEnv(road_bank=100_000)
+    with pytest.raises(ValueError, match=r"samples its bank roads 100000001 times, more than the limit 20000000"):
+        HalfCarRoadEnv(road_bank=1000, speed=1.0)
+    set_memory_budget(50_000_000)
+    try:
+        with pytest.raises(ValueError, match="a road bank of 1000 x 100 m"):
+            HalfCarRoadEnv(road_bank=1000)
+    finally:
+        set_memory_budget(None)
     env = HalfCarRoadEnv(road_bank=1000, segment_length=100.0)
     with pytest.raises(ValueError, match=r"bank roads of 200000 m; .* use road_bank <= 500"):
         env.reset(seed=0, options={"segment_length": 200.0})  # a longer segment from the reset options
-    with pytest.raises(ValueError, match="a road bank of 100000 x 1 m"):  # 100 km sampled at 1 us: the budget
-        road_bank("C", 1.0, 100_000, 0, 1.0, 1e-6, WB)
     bank = road_bank("ABC", 20.0, 5, 0, V, DT, WB)
     with pytest.raises(ValueError, match="bank offsets must lie in"):
         bank.fill(np.empty((1, bank.n, 4), np.float32), None, bank.max_offset[None] + 1)

@@ -22,7 +22,7 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from ..kernels.backend import ROAD_PRECISIONS, LaneBatch
-from ..kernels.bank import BANK_RANGE, RoadBank, check_bank_length, road_bank
+from ..kernels.bank import BANK_RANGE, RoadBank, check_bank, road_bank
 from ..params import (
     DEFAULT_DESIGN,
     DT_RANGE,
@@ -285,6 +285,9 @@ class EnvConfig:
         out["road_precision"] = choice("road_precision", k["road_precision"], ROAD_PRECISIONS)
         out["render_mode"] = choice("render_mode", k["render_mode"], RENDER_MODES)
         cfg = cls(**out)
+        if cfg.road_bank:  # the bank's length, samples and memory, before anything is synthesised
+            check_bank(cfg.road_classes, cfg.segment_length, cfg.road_bank, cfg.speed, cfg.dt, params.wheelbase,
+                       ROAD_PRECISIONS[cfg.road_precision])  # fmt: skip
         if cfg.road_events:  # the events must fit the configured road (a longer road from options is checked then)
             events_road(cfg.road_events, cfg.road_length())
         try:  # dt must resolve the model's highest mode and the road's band at this speed
@@ -382,7 +385,6 @@ def _road_bank(out: Mapping[str, Any], count: Any, bank_seed: Any, k: Mapping[st
         if clash:
             raise ValueError(f"road_bank draws varied ISO roads at a constant speed in mode='control'; "
                              f"it does not combine with {', '.join(clash)}")  # fmt: skip
-        check_bank_length(int(count), out["segment_length"])
     return int(count), s
 
 
@@ -503,17 +505,25 @@ def episode_road(cfg: EnvConfig, rng: np.random.Generator, opts: Mapping[str, An
     return classes, seg, int(road_seed)
 
 
-def episode_bank(cfg: EnvConfig, opts: Mapping[str, Any]) -> RoadBank | None:
+def episode_bank(cfg: EnvConfig, opts: Mapping[str, Any], pinned: list[RoadBank]) -> RoadBank | None:
     """The road bank a new episode cuts its road from, or None for a synthesised road
-    (``road_bank=0``, or ``options['seed']`` naming a road). Reset options may change the
-    classes, segment lengths and speed: their bank is built on first use."""
+    (``road_bank=0``, or ``options['seed']`` naming a road).
+
+    The bank of the env's own settings is kept in ``pinned`` (the env's), so banks that
+    reset options ask for (other classes, segment lengths or speeds: each built on first
+    use, 8 cached per process) never evict it."""
     if not cfg.road_bank or opts.get("seed") is not None or "road" in opts:
         return None
+    dtype = ROAD_PRECISIONS[cfg.road_precision]
+    if not {"road_classes", "segment_length", "speed"} & set(opts):
+        if not pinned:
+            pinned.append(road_bank(cfg.road_classes, cfg.segment_length, cfg.road_bank, cfg.road_bank_seed,
+                                    cfg.speed, cfg.dt, cfg.params.wheelbase, dtype))  # fmt: skip
+        return pinned[0]
     classes = opts.get("road_classes", cfg.road_classes)
     seg = opts.get("segment_length", cfg.segment_length)
     speed = opts.get("speed", cfg.speed)
-    return road_bank(classes, seg, cfg.road_bank, cfg.road_bank_seed, speed, cfg.dt, cfg.params.wheelbase,
-                     ROAD_PRECISIONS[cfg.road_precision])  # fmt: skip
+    return road_bank(classes, seg, cfg.road_bank, cfg.road_bank_seed, speed, cfg.dt, cfg.params.wheelbase, dtype)
 
 
 def draw_road_seed(rng: np.random.Generator) -> int:

@@ -184,6 +184,7 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
         self._road: Road | None = None  # the episode's Road, built on first use for ISO roads
         # (classes, segment lengths, seed) of an ISO road, or (bank, offsets) of a road-bank episode
         self._road_spec: tuple[str, Any, int] | tuple[RoadBank, NDArray[np.int64]] | None = None
+        self._bank: list[RoadBank] = []  # the bank of this env's own settings (road_bank), once built
         self.road_seed: int | None = None
         self.speed: float | SpeedProfile = cfg.drive_speed  # this episode's (options['speed'] may change it)
         self.episode_params = cfg.params  # this episode's vehicle (randomize draws it at reset)
@@ -249,16 +250,18 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
             self._road, self._road_spec = road, None
             if batch is not None:  # resampled only when the road or the speed changed (LaneBatch checks)
                 batch.load_road([0], road, speed, cfg.dt, cfg.params.wheelbase, shared=True)
-        elif (bank := episode_bank(cfg, opts)) is not None:  # windows of the road bank (kernels/bank.py)
+        else:
             episode_speed_check(cfg, DEFAULT_BAND, speed, self._checked)
-            offsets = bank.draw_offsets(self.np_random)
-            batch.load_bank_roads([0], bank, offsets[None], shared=True)
-            self._road, self._road_spec, road_seed = None, (bank, offsets), None
-        else:  # an ISO road by its seed: synthesised straight into the table, no Road object
-            classes, seg, road_seed = episode_road(cfg, self.np_random, opts)
-            episode_speed_check(cfg, DEFAULT_BAND, speed, self._checked)
-            batch.load_iso_roads([0], [road_seed], classes, seg, speed, cfg.dt, cfg.params.wheelbase, shared=True)
-            self._road, self._road_spec = None, (classes, seg, road_seed)
+            bank = episode_bank(cfg, opts, self._bank)
+            if bank is not None:  # windows of the road bank (kernels/bank.py)
+                offsets = bank.draw_offsets(self.np_random)
+                batch.load_bank_roads([0], bank, offsets[None], shared=True)
+                self._road, self._road_spec, road_seed = None, (bank, offsets), None
+            else:  # an ISO road by its seed: synthesised straight into the table, no Road object
+                classes, seg, road_seed = episode_road(cfg, self.np_random, opts)
+                batch.load_iso_roads([0], [road_seed], classes, seg, speed, cfg.dt, cfg.params.wheelbase,
+                                     shared=True)  # fmt: skip
+                self._road, self._road_spec = None, (classes, seg, road_seed)
         self.road_seed, self.speed = road_seed, speed
         draw = draw_episode(self.np_random, cfg) if cfg.draws_episode else None
         self.episode_params = cfg.params if draw is None else draw.params

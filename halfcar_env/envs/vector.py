@@ -175,7 +175,8 @@ class HalfCarRoadVectorEnv(VectorEnv):
         self._roads: list[Road | None] = [None] * n  # kept for rendering / design mode
         # (classes, lengths, seed) of an ISO road, or (bank, offsets) of a road-bank episode
         self._road_specs: list[tuple[str, Any, int] | tuple[RoadBank, NDArray[np.int64]] | None] = [None] * n
-        self.road_seeds = np.full(n, -1, dtype=np.int64)  # -1: a Road given in options
+        self.road_seeds = np.full(n, -1, dtype=np.int64)  # -1: a Road given in options, or a road-bank episode
+        self._bank: list[RoadBank] = []  # the bank of this env's own settings (road_bank), once built
         self.speeds = np.full(n, cfg.speed)
         self._checked: set[tuple[Any, Any]] = {(DEFAULT_BAND, cfg.speed)}
         self._pending = np.zeros(n, dtype=bool)  # NEXT_STEP: reset at the next step
@@ -246,7 +247,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
         cfg = self.config
         episode_speed_check(cfg, DEFAULT_BAND, speed, self._checked)
         assert self._batch is not None
-        bank = None if shared else episode_bank(cfg, opts)
+        bank = None if shared else episode_bank(cfg, opts, self._bank)
         if bank is not None:  # windows of the road bank, an offset draw per lane (kernels/bank.py)
             offsets = np.array([bank.draw_offsets(self._rng(int(i))) for i in ids])
             self._batch.load_bank_roads(ids, bank, offsets)

@@ -6,8 +6,8 @@ episode's layout (class c_q, length L_q) is instead a *window* of one long road 
 its class, ``Road.iso8608(c_q, K L_q, seed=default_rng([road_bank_seed, class index,
 round(L_q [mm])]))``, synthesised once per process and sampled once at the run's
 (speed, dt, wheelbase): the bank. A reset draws one start offset per segment from
-the env's generator and copies the windows into the lane's table (~30 us a road,
-no synthesis), shifted in height so the joined road is continuous, as
+the env's generator and copies the windows into the lane's table (60-100 us a road,
+memory-bound; no synthesis), shifted in height so the joined road is continuous, as
 ``Road.iso8608`` joins its segments.
 
 Sampling. Let s = v dt (the distance between samples) and k_q the first sample whose
@@ -39,11 +39,12 @@ from numpy.typing import NDArray
 
 from ..road import Road
 from ..road.iso8608 import SEGMENT_RANGE, check_classes, check_segment_lengths
+from ..road.speed import MAX_SAMPLES
 from ..util.memory import check_memory
 from ..util.numba_cache import cached_njit
 from .roads import _groups, _pool, _target
 
-__all__ = ["BANK_RANGE", "RoadBank", "check_bank_length", "road_bank"]
+__all__ = ["BANK_RANGE", "BankPlan", "RoadBank", "bank_plan", "check_bank", "road_bank"]
 
 #: Valid ``road_bank`` values besides 0 (off): segment lengths per class bank road.
 BANK_RANGE: Final[tuple[int, int]] = (2, 100_000)
@@ -67,6 +68,10 @@ class RoadBank:
     starts: NDArray[np.int64]
     rear_starts: NDArray[np.int64]
     max_offset: NDArray[np.int64]
+    key: tuple[Any, ...]  # road_bank's arguments: pickles rebuild (or find) the bank, not copy it
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (road_bank, self.key)
 
     @property
     def nbytes(self) -> int:
@@ -169,61 +174,108 @@ def _bank_road(letter: str, length: float, seed: int) -> Road:
     return Road.iso8608(letter, length, seed=rng)
 
 
-def check_bank_length(count: int, segment_length: float | Sequence[float]) -> None:
-    """A bank road, ``count`` times a segment, must be one valid ISO 8608 segment (SEGMENT_RANGE)."""
-    longest = count * max(np.atleast_1d(np.asarray(segment_length, dtype=np.float64)))
-    if not SEGMENT_RANGE.contains(longest):
-        assert SEGMENT_RANGE.high is not None
-        raise ValueError(f"road_bank={count} asks for bank roads of {longest:g} m; one ISO 8608 segment must be "
-                         f"{SEGMENT_RANGE.describe()}: use road_bank <= "
-                         f"{int(SEGMENT_RANGE.high // (longest / count))}")  # fmt: skip
+@dataclass(frozen=True, eq=False)
+class BankPlan:
+    """Where the windows of a bank go, computed (and checked) before any synthesis."""
+
+    n: int  # samples of an episode
+    starts: NDArray[np.int64]  # k_q, (Q + 1,), k_Q = n
+    rear_starts: NDArray[np.int64]  # r_q, (Q + 1,), r_Q = n
+    keys: tuple[tuple[str, float], ...]  # the distinct (class, segment length): one bank road each
+    rows: tuple[int, ...]  # samples of each bank road
+    table_start: NDArray[np.int64]  # first row of segment q's bank road in the stacked table
+    max_offset: NDArray[np.int64]  # segment q's offsets lie in [0, max_offset[q]]
 
 
-@functools.lru_cache(maxsize=4)
-def _bank(classes: str, lengths: tuple[float, ...], count: int, seed: int, speed: float, dt: float,
-          wheelbase: float, dtype: type) -> RoadBank:  # fmt: skip
+def bank_plan(classes: str, lengths: tuple[float, ...], count: int, speed: float, dt: float, wheelbase: float,
+              itemsize: int = 4) -> BankPlan:  # fmt: skip
+    """The :class:`BankPlan` of validated settings; ValueError (before anything is synthesised)
+    for a bank road longer than one ISO 8608 segment, or with too many samples, beyond the
+    memory budget, or too short for its windows."""
     bounds = np.concatenate(([0.0], np.cumsum(lengths)))  # as Road.iso8608 places the segments
     n = math.floor(bounds[-1] / speed / dt + 1e-9) + 1  # as Road.n_samples
     x_front = speed * (np.arange(n, dtype=np.float64) * dt)  # as Road.sample_table
-    starts = np.searchsorted(x_front, bounds[:-1], side="left")
-    starts = np.append(starts, n).astype(np.int64)
+    starts = np.append(np.searchsorted(x_front, bounds[:-1], side="left"), n).astype(np.int64)
     rear_starts = np.searchsorted(x_front - wheelbase, x_front[np.minimum(starts[:-1], n - 1)], side="left")
     rear_starts[starts[:-1] >= n] = n
     rear_starts = np.append(rear_starts, n).astype(np.int64)
-    # rows a window needs past its offset: the front's up to the next segment's start
+    # rows a window reads past its offset: the front's up to the next segment's start
     # (the join height), the rear's up to its own switch
     span = np.maximum(starts[1:], rear_starts[1:] - 1) - starts[:-1]
-    keys = list(dict.fromkeys(zip(classes, lengths)))
-    check_bank_length(count, lengths)
-    rows = [math.floor(count * seg / speed / dt + 1e-9) + 1 for _, seg in keys]
-    check_memory(4.0 * np.dtype(dtype).itemsize * sum(rows) + 200.0 * max(rows),
-                 f"a road bank of {count} x {', '.join(f'{seg:g} m' for _, seg in keys)}",
-                 "use a smaller road_bank")  # fmt: skip
-    table: NDArray[np.floating[Any]] = np.empty((sum(rows), 4), dtype=dtype)
-    first = np.cumsum([0] + rows[:-1])
-    for (letter, seg), r0, nr in zip(keys, first, rows):
-        _bank_road(letter, count * seg, seed).sample_table(speed, dt, wheelbase, out=table[r0 : r0 + nr])
-    where = {key: (r0, nr) for key, r0, nr in zip(keys, first, rows)}
+    keys = tuple(dict.fromkeys(zip(classes, lengths)))
+    longest = count * max(lengths)
+    if not SEGMENT_RANGE.contains(longest):
+        assert SEGMENT_RANGE.high is not None
+        raise ValueError(f"road_bank={count} asks for bank roads of {longest:g} m; one ISO 8608 segment must be "
+                         f"{SEGMENT_RANGE.describe()}: use road_bank <= {int(SEGMENT_RANGE.high // max(lengths))}")  # fmt: skip
+    rows = tuple(math.floor(count * seg / speed / dt + 1e-9) + 1 for _, seg in keys)
+    if max(rows) > MAX_SAMPLES:
+        raise ValueError(f"road_bank={count} at speed {speed:g} m/s and dt {dt:g} s samples its bank roads "
+                         f"{max(rows)} times, more than the limit {MAX_SAMPLES}; use a smaller road_bank")  # fmt: skip
+    where = {key: (int(r0), nr) for key, r0, nr in zip(keys, np.cumsum((0,) + rows[:-1]), rows)}
     table_start = np.array([where[key][0] for key in zip(classes, lengths)], dtype=np.int64)
     max_offset = np.array([where[key][1] for key in zip(classes, lengths)], dtype=np.int64) - 1 - span
     if (max_offset < 0).any():
-        raise ValueError(f"road_bank={count} is too short for segments of {list(lengths)} m at this wheelbase; "
-                         f"use road_bank >= {BANK_RANGE[0]} with segments longer than the wheelbase")  # fmt: skip
-    for a in (table, table_start, starts, rear_starts, max_offset):
+        need = max(_count_for(int(sp), seg, speed, dt) for sp, seg in zip(span, lengths))
+        raise ValueError(f"road_bank={count} is too short for segments of {list(lengths)} m: a window reads "
+                         f"up to {int(span.max()) + 1} samples; use road_bank >= {need}")  # fmt: skip
+    # the bank tables, and while one bank road is made: its Road (nodes ~3x the samples) and
+    # its sampling (~80 B a sample)
+    check_memory(4.0 * itemsize * sum(rows) + 200.0 * max(rows),
+                 f"a road bank of {count} x {', '.join(f'{seg:g} m' for seg in dict.fromkeys(lengths))}",
+                 "use a smaller road_bank")  # fmt: skip
+    for a in (starts, rear_starts, table_start, max_offset):
         a.flags.writeable = False
-    return RoadBank(n, speed, dt, table, table_start, starts, rear_starts, max_offset)
+    return BankPlan(n, starts, rear_starts, keys, rows, table_start, max_offset)
 
 
-def road_bank(classes: str, segment_length: float | Sequence[float], count: int, seed: int, speed: float,
-              dt: float, wheelbase: float, dtype: type = np.float32) -> RoadBank:  # fmt: skip
-    """The (cached) :class:`RoadBank` of ``count`` segment lengths per segment's class.
+def _count_for(span: int, length: float, speed: float, dt: float) -> int:
+    """The least count whose bank road of count x length has a row past ``span`` (rows - 1 >= span)."""
+    count = max(BANK_RANGE[0], math.ceil(span * speed * dt / length))
+    while math.floor(count * length / speed / dt + 1e-9) < span:
+        count += 1
+    return count
 
-    ``classes`` and ``segment_length`` are validated ISO 8608 settings (the env's);
-    ``count`` in :data:`BANK_RANGE`; ``seed`` the bank's seed (``road_bank_seed``).
-    """
+
+@functools.lru_cache(maxsize=8)
+def _bank(classes: str, lengths: tuple[float, ...], count: int, seed: int, speed: float, dt: float,
+          wheelbase: float, dtype: type) -> RoadBank:  # fmt: skip
+    plan = bank_plan(classes, lengths, count, speed, dt, wheelbase, np.dtype(dtype).itemsize)
+    table: NDArray[np.floating[Any]] = np.empty((sum(plan.rows), 4), dtype=dtype)
+    r0 = 0
+    for (letter, seg), nr in zip(plan.keys, plan.rows):
+        _bank_road(letter, count * seg, seed).sample_table(speed, dt, wheelbase, out=table[r0 : r0 + nr])
+        r0 += nr
+    table.flags.writeable = False
+    key = (classes, lengths, count, seed, speed, dt, wheelbase, dtype)
+    return RoadBank(plan.n, speed, dt, table, plan.table_start, plan.starts, plan.rear_starts, plan.max_offset, key)
+
+
+def _settings(classes: str, segment_length: float | Sequence[float], count: int) -> tuple[str, tuple[float, ...], int]:
+    """Validated (classes, one length per segment, count)."""
     classes = check_classes(classes, "classes")
     lengths = check_segment_lengths(segment_length, len(classes))
     lo, hi = BANK_RANGE
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not lo <= count <= hi:
         raise ValueError(f"road_bank must be 0 (off) or an int in [{lo}, {hi}], got {count!r}")
-    return _bank(classes, lengths, int(count), int(seed), float(speed), float(dt), float(wheelbase), dtype)
+    return classes, lengths, int(count)
+
+
+def check_bank(classes: str, segment_length: float | Sequence[float], count: int, speed: float, dt: float,
+               wheelbase: float, dtype: type = np.float32) -> None:  # fmt: skip
+    """Raise the ValueError :func:`road_bank` would raise for these settings, without synthesising."""
+    c, lengths, k = _settings(classes, segment_length, count)
+    bank_plan(c, lengths, k, float(speed), float(dt), float(wheelbase), np.dtype(dtype).itemsize)
+
+
+def road_bank(classes: str, segment_length: float | Sequence[float], count: int, seed: int, speed: float,
+              dt: float, wheelbase: float, dtype: type = np.float32) -> RoadBank:  # fmt: skip
+    """The (cached: 8 per process) :class:`RoadBank` of ``count`` segment lengths per segment's class.
+
+    ``classes`` and ``segment_length`` are validated ISO 8608 settings (the env's);
+    ``count`` in :data:`BANK_RANGE`; ``seed`` the bank's seed (``road_bank_seed``).
+    Building one synthesises ``count`` x each segment of road (4.5 s for 1000 x the
+    paper road's three 100 m segments).
+    """
+    c, lengths, k = _settings(classes, segment_length, count)
+    return _bank(c, lengths, k, int(seed), float(speed), float(dt), float(wheelbase), dtype)

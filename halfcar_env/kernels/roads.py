@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import functools
 import math
+import os
 import threading
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -470,9 +471,17 @@ def _groups(blk: NDArray[np.int64], slot: NDArray[np.int64], width: int) -> list
     return np.split(order, np.flatnonzero(np.diff(blk[order])) + 1)
 
 
-@functools.cache
+_pools: dict[tuple[int, int], ThreadPoolExecutor] = {}  # (pid, threads) -> pool
+
+
 def _pool(threads: int) -> ThreadPoolExecutor:
-    return ThreadPoolExecutor(threads, thread_name_prefix="roads")
+    """This process's pool of ``threads`` workers, made again after a fork (a child inherits
+    an executor but not its threads: a job submitted there would never run)."""
+    key = (os.getpid(), threads)
+    pool = _pools.get(key)
+    if pool is None:
+        pool = _pools[key] = ThreadPoolExecutor(threads, thread_name_prefix="roads")
+    return pool
 
 
 _local = threading.local()
