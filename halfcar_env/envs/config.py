@@ -22,7 +22,7 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from ..kernels.backend import ROAD_PRECISIONS, LaneBatch
-from ..kernels.bank import BANK_RANGE, RoadBank, check_bank, road_bank
+from ..kernels.bank import RoadBank, bank_count, check_bank, road_bank
 from ..params import (
     DEFAULT_DESIGN,
     DT_RANGE,
@@ -372,9 +372,7 @@ def _lengths(name: str, value: Any, n: int) -> float | tuple[float, ...]:
 
 def _road_bank(out: Mapping[str, Any], count: Any, bank_seed: Any, k: Mapping[str, Any]) -> tuple[int, int]:
     """(road_bank, road_bank_seed): 0 or a count in BANK_RANGE, for varied ISO roads at a constant speed."""
-    lo, hi = BANK_RANGE
-    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not (count == 0 or lo <= count <= hi):
-        raise ValueError(f"road_bank must be 0 (off) or an int in [{lo}, {hi}], got {shown(count)}")
+    count = bank_count(count)
     s = seed("road_bank_seed", bank_seed, optional=False)
     assert s is not None
     if count:
@@ -385,7 +383,7 @@ def _road_bank(out: Mapping[str, Any], count: Any, bank_seed: Any, k: Mapping[st
         if clash:
             raise ValueError(f"road_bank draws varied ISO roads at a constant speed in mode='control'; "
                              f"it does not combine with {', '.join(clash)}")  # fmt: skip
-    return int(count), s
+    return count, s
 
 
 def _road_choice(mode: str, vary: Any, road_seed: Any) -> tuple[bool, int | None]:
@@ -514,16 +512,15 @@ def episode_bank(cfg: EnvConfig, opts: Mapping[str, Any], pinned: list[RoadBank]
     use, 8 cached per process) never evict it."""
     if not cfg.road_bank or opts.get("seed") is not None or "road" in opts:
         return None
-    dtype = ROAD_PRECISIONS[cfg.road_precision]
-    if not {"road_classes", "segment_length", "speed"} & set(opts):
-        if not pinned:
-            pinned.append(road_bank(cfg.road_classes, cfg.segment_length, cfg.road_bank, cfg.road_bank_seed,
-                                    cfg.speed, cfg.dt, cfg.params.wheelbase, dtype))  # fmt: skip
+    own = not {"road_classes", "segment_length", "speed"} & set(opts)
+    if own and pinned:
         return pinned[0]
-    classes = opts.get("road_classes", cfg.road_classes)
-    seg = opts.get("segment_length", cfg.segment_length)
-    speed = opts.get("speed", cfg.speed)
-    return road_bank(classes, seg, cfg.road_bank, cfg.road_bank_seed, speed, cfg.dt, cfg.params.wheelbase, dtype)
+    bank = road_bank(opts.get("road_classes", cfg.road_classes), opts.get("segment_length", cfg.segment_length),
+                     cfg.road_bank, cfg.road_bank_seed, opts.get("speed", cfg.speed), cfg.dt, cfg.params.wheelbase,
+                     ROAD_PRECISIONS[cfg.road_precision])  # fmt: skip
+    if own:
+        pinned.append(bank)
+    return bank
 
 
 def draw_road_seed(rng: np.random.Generator) -> int:

@@ -42,9 +42,10 @@ from ..road.iso8608 import SEGMENT_RANGE, check_classes, check_segment_lengths
 from ..road.speed import MAX_SAMPLES
 from ..util.memory import check_memory
 from ..util.numba_cache import cached_njit
-from .roads import _groups, _pool, _target
+from ..util.validate import shown
+from .roads import _groups, _target, run_groups
 
-__all__ = ["BANK_RANGE", "BankPlan", "RoadBank", "bank_plan", "check_bank", "road_bank"]
+__all__ = ["BANK_RANGE", "BankPlan", "RoadBank", "bank_count", "bank_plan", "check_bank", "road_bank"]
 
 #: Valid ``road_bank`` values besides 0 (off): segment lengths per class bank road.
 BANK_RANGE: Final[tuple[int, int]] = (2, 100_000)
@@ -104,12 +105,7 @@ class RoadBank:
                 _fill_group(self.table, self.table_start, self.starts, self.rear_starts, offsets[rows],
                             out4, blk[rows], slot[rows])  # fmt: skip
 
-        threads = max(1, min(int(threads), len(groups)))
-        if threads == 1:
-            run(groups)
-        else:
-            for f in [_pool(threads).submit(run, groups[i::threads]) for i in range(threads)]:
-                f.result()
+        run_groups(run, groups, threads)
 
     def episode_road(self, offsets: NDArray[np.int64]) -> Road:
         """The episode's road as a Road (for rendering): the spline through its front-wheel
@@ -251,13 +247,20 @@ def _bank(classes: str, lengths: tuple[float, ...], count: int, seed: int, speed
     return RoadBank(plan.n, speed, dt, table, plan.table_start, plan.starts, plan.rear_starts, plan.max_offset, key)
 
 
+def bank_count(value: Any) -> int:
+    """A valid ``road_bank``: 0 (off) or an int in :data:`BANK_RANGE`."""
+    lo, hi = BANK_RANGE
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not (value == 0 or lo <= value <= hi):
+        raise ValueError(f"road_bank must be 0 (off) or an int in [{lo}, {hi}], got {shown(value)}")
+    return int(value)
+
+
 def _settings(classes: str, segment_length: float | Sequence[float], count: int) -> tuple[str, tuple[float, ...], int]:
     """Validated (classes, one length per segment, count)."""
     classes = check_classes(classes, "classes")
     lengths = check_segment_lengths(segment_length, len(classes))
-    lo, hi = BANK_RANGE
-    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not lo <= count <= hi:
-        raise ValueError(f"road_bank must be 0 (off) or an int in [{lo}, {hi}], got {count!r}")
+    if bank_count(count) == 0:
+        raise ValueError(f"road_bank=0 is off: a bank needs a count in [{BANK_RANGE[0]}, {BANK_RANGE[1]}]")
     return classes, lengths, int(count)
 
 

@@ -33,7 +33,7 @@ import functools
 import math
 import os
 import threading
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
@@ -484,6 +484,17 @@ def _pool(threads: int) -> ThreadPoolExecutor:
     return pool
 
 
+def run_groups(run: Callable[[list[NDArray[np.int64]]], None], groups: list[NDArray[np.int64]], threads: int) -> None:
+    """``run`` over the groups, on up to ``threads`` pool threads (every ``threads``-th group
+    each; the kernels release the GIL), or here for one."""
+    threads = max(1, min(int(threads), len(groups)))
+    if threads == 1:
+        run(groups)
+    else:
+        for f in [_pool(threads).submit(run, groups[i::threads]) for i in range(threads)]:
+            f.result()
+
+
 _local = threading.local()
 
 
@@ -548,10 +559,5 @@ def sample_iso_roads(
                           plan.node, plan.basis, plan.flat, plan.need, plan.speed, out4,
                           blk[rows], slot[rows])  # fmt: skip
 
-    threads = max(1, min(int(threads), len(groups)))
-    if threads == 1:
-        run(groups)
-    else:
-        for f in [_pool(threads).submit(run, groups[i::threads]) for i in range(threads)]:
-            f.result()
+    run_groups(run, groups, threads)
     return plan.n
