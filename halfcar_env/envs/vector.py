@@ -67,18 +67,26 @@ def _with_masks(infos: dict[str, NDArray[Any]], mask: NDArray[np.bool_]) -> dict
     Values are kept where ``mask`` holds and zero elsewhere; every key gets its ``_key``
     mask (a fresh array each, as Sync's ``_add_info`` creates them).
     """
+    if mask.all():
+        return _for_everyone(infos, mask.size)
     out: dict[str, Any] = {}
-    everyone = bool(mask.all())
     masks = np.empty((len(infos), mask.size), dtype=bool)  # one allocation: a row (its own array) per key
     masks[:] = mask
-    for key, value, row in zip(infos, infos.values(), masks):
+    for (key, value), row in zip(infos.items(), masks):
         if isinstance(value, dict):  # a nested info dict: batched key by key, as Sync recurses
             out[key] = _with_masks(value, mask)
-        elif everyone:
-            out[key] = value
         else:
             out[key] = np.zeros_like(value)
             out[key][mask] = value[mask]
+        out["_" + key] = row
+    return out
+
+
+def _for_everyone(infos: dict[str, NDArray[Any]], n: int) -> dict[str, Any]:
+    """:func:`_with_masks` when all n envs report (every step without a reset: kept short)."""
+    out: dict[str, Any] = {}
+    for (key, value), row in zip(infos.items(), np.ones((len(infos), n), dtype=bool)):
+        out[key] = _for_everyone(value, n) if isinstance(value, dict) else value
         out["_" + key] = row
     return out
 
@@ -210,7 +218,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
         ids = np.arange(n)
         obs, info = self._reset_lanes(ids, opts)
         self._pending[:] = False
-        return obs, _with_masks(info, np.ones(n, dtype=bool))
+        return obs, _for_everyone(info, n)
 
     def _reset_lanes(self, ids: NDArray[np.int64], opts: dict[str, Any]
                      ) -> tuple[NDArray[np.float32], dict[str, NDArray[Any]]]:  # fmt: skip
@@ -344,7 +352,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
         n = self.num_envs
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             ids = np.flatnonzero(self._pending)  # ended last step: reset now, action ignored
-            infos = _with_masks(step, np.ones(n, dtype=bool))
+            infos = _for_everyone(step, n)
             if ids.size:
                 obs[ids], reset = self._reset_lanes(ids, {})
                 rewards[ids] = 0.0
@@ -355,7 +363,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
             return obs, rewards, terminated, truncated, infos
         done = terminated | truncated
         if not done.any():
-            return obs, rewards, terminated, truncated, _with_masks(step, np.ones(n, dtype=bool))
+            return obs, rewards, terminated, truncated, _for_everyone(step, n)
         ids = np.flatnonzero(done)
         final = _final(obs, step, done)
         obs[ids], reset = self._reset_lanes(ids, {})
@@ -401,7 +409,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
             self._pending[:] = False
             obs, reset = self._reset_lanes(np.arange(n), {})
             zeros = np.zeros(n, dtype=bool)
-            return obs, np.zeros(n), zeros, zeros.copy(), _with_masks(reset, np.ones(n, dtype=bool))
+            return obs, np.zeros(n), zeros, zeros.copy(), _for_everyone(reset, n)
         designs = design_from_unit(np.clip(a, -1.0, 1.0))
         f, ref = self._design_objectives(designs)
         norm = f / ref

@@ -6,6 +6,8 @@
 * :mod:`.actuators`, :mod:`.sensors` -- its actuator models and observation writers
 * :mod:`.spectral_kernel` -- the frequency-response quadrature of the spectral oracle
 * :mod:`.backend` -- :class:`~.backend.LaneBatch`, the lane state both envs step
+* :mod:`.roads` -- batched ISO 8608 synthesis of many seeds straight into lane tables
+* :mod:`.prefetch`, :mod:`.bank` -- opt-in road prefetching and road banks
 
 Nothing here imports gymnasium or the env layer; a change to any module here
 recompiles every cached kernel (:mod:`halfcar_env.util.numba_cache`).

@@ -105,6 +105,7 @@ class LaneBatch:
         self._n_blocks = n_blocks
         self.blocks = np.zeros((n_blocks, CONTROL_ROWS * LANES))
         self.lanes = np.zeros((self.n_lanes, N_LANE_INTS), dtype=np.int64)
+        self._loaded = False  # every lane has a road (``loaded``)
         self.vdt = np.ones(self.n_lanes)
         self.queue = np.zeros((self.n_lanes, depth, 2))
         self.head = 0
@@ -171,8 +172,11 @@ class LaneBatch:
     # ---- roads
     @property
     def loaded(self) -> bool:
-        """Whether every lane has a road (reset may run)."""
-        return bool((self.lanes[:, LANE_NLEN] > 0).all())
+        """Whether every lane has a road (reset may run). Checked on every step, so once
+        true it is remembered (a lane's road is replaced, never removed)."""
+        if not self._loaded:
+            self._loaded = bool((self.lanes[:, LANE_NLEN] > 0).all())
+        return self._loaded
 
     def load_road(self, lane_ids: ArrayLike, road: Road, speed: float | SpeedProfile, dt: float,
                   wheelbase: float, shared: bool = False) -> None:  # fmt: skip

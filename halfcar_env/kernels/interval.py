@@ -202,9 +202,10 @@ def _gather_road(B, blk, lo, nv, sh, ow, cap, lanes, s, sync, mode0, k0, last0):
             B[(ROW_ROAD + 3) * W + d] = r3
     elif sync:
         o = (blk * cap + min(k0 + 1 + s, last0)) * 4 * W
+        row = ow[o : o + 4 * W]  # a view: its indices are provably >= 0, so the copy vectorises
         for j in range(4):
             for d in range(nv):
-                B[(ROW_ROAD + j) * W + d] = ow[o + j * W + d]
+                B[(ROW_ROAD + j) * W + d] = row[j * W + d]
     else:
         for d in range(nv):
             i = lo + d
