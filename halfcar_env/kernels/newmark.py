@@ -339,43 +339,61 @@ def _load_block(B, S, coef, lo, hi):  # pragma: no cover - compiled
             B[(ROW_KINV + i) * W + d] = coef[i, j]
 
 
+@nb.njit(inline="always", fastmath=POPULATION_FASTMATH)
+def _add_squares(B, d, y_f, y_r):  # pragma: no cover - compiled
+    """Add lane d's f1-f3 squares at this step (eqs. 22-24: a_c^2, (z_f - z_Rf)^2, (z_r - z_Rr)^2)."""
+    W = LANES
+    e_f = B[X_F * W + d] - y_f
+    e_r = B[X_R * W + d] - y_r
+    B[ROW_SUM * W + d] += B[A_C * W + d] * B[A_C * W + d]
+    B[(ROW_SUM + 1) * W + d] += e_f * e_f
+    B[(ROW_SUM + 2) * W + d] += e_r * e_r
+
+
+@nb.njit(inline="always", fastmath=POPULATION_FASTMATH)
+def _drive_linear(B, veh, nm, force_f, force_r, road_f, road_r):  # pragma: no cover - compiled
+    """The linear car of block B over the road, the squares added in the step's own lane
+    loop: one pass over the block a step, the new state still in registers (two passes
+    cost the study about 12 %)."""
+    for k in range(1, force_f.shape[0]):
+        F_tf, F_tr, y_f, y_r = force_f[k], force_r[k], road_f[k], road_r[k]
+        for d in range(LANES):
+            _lane_step(B, d, veh, nm, 0.0, 0.0, F_tf, F_tr)
+            _add_squares(B, d, y_f, y_r)
+
+
+@nb.njit(inline="always", fastmath=POPULATION_FASTMATH)
+def _drive_nonlinear(B, veh, nm, nl, force_f, force_r, road_f, road_r):  # pragma: no cover - compiled
+    """:func:`_drive_linear` for the nonlinear car, the squares in a pass of their own."""
+    for k in range(1, force_f.shape[0]):
+        F_tf, F_tr, y_f, y_r = force_f[k], force_r[k], road_f[k], road_r[k]
+        for d in range(LANES):
+            _lane_step_nl(B, d, veh, nm, nl, 0.0, 0.0, F_tf, F_tr, F_tf, F_tr, 1.0)
+        for d in range(LANES):
+            _add_squares(B, d, y_f, y_r)
+
+
 @cached_njit(parallel=True, fastmath=POPULATION_FASTMATH)
 def _population_rms_kernel(S0, coef, veh, nm, nl, force_f, force_r, road_f, road_r):  # pragma: no cover
-    """Run every lane over the whole road; return sums of squares (3, n) of f1-f3 signals."""
+    """Run every lane over the whole road; return sums of squares (3, n) of f1-f3 signals.
+
+    The car's kind is chosen per block, outside the time loop (a branch inside it kept
+    the linear loop from being one fused pass).
+    """
     W = LANES
     n_lanes = S0.shape[1]
-    n_steps = force_f.shape[0]
     sums = np.zeros((3, n_lanes))
-    n_blocks = (n_lanes + W - 1) // W
     nonlinear = nl[NL_ON] > 0.0
-    for blk in nb.prange(n_blocks):
-        lo = blk * W
-        hi = min(lo + W, n_lanes)
+    for blk in nb.prange((n_lanes + W - 1) // W):
+        lo, hi = blk * W, min(blk * W + W, n_lanes)
         B = np.zeros(POPULATION_ROWS * W)
         _load_block(B, S0, coef, lo, hi)
-        y_f = road_f[0]
-        y_r = road_r[0]
         for d in range(W):
-            B[ROW_SUM * W + d] = B[A_C * W + d] * B[A_C * W + d]
-            B[(ROW_SUM + 1) * W + d] = (B[X_F * W + d] - y_f) * (B[X_F * W + d] - y_f)
-            B[(ROW_SUM + 2) * W + d] = (B[X_R * W + d] - y_r) * (B[X_R * W + d] - y_r)
-        for k in range(1, n_steps):
-            F_tf = force_f[k]
-            F_tr = force_r[k]
-            y_f = road_f[k]
-            y_r = road_r[k]
-            if nonlinear:
-                for d in range(W):
-                    _lane_step_nl(B, d, veh, nm, nl, 0.0, 0.0, F_tf, F_tr, F_tf, F_tr, 1.0)
-            else:
-                for d in range(W):
-                    _lane_step(B, d, veh, nm, 0.0, 0.0, F_tf, F_tr)
-            for d in range(W):
-                e_f = B[X_F * W + d] - y_f
-                e_r = B[X_R * W + d] - y_r
-                B[ROW_SUM * W + d] += B[A_C * W + d] * B[A_C * W + d]
-                B[(ROW_SUM + 1) * W + d] += e_f * e_f
-                B[(ROW_SUM + 2) * W + d] += e_r * e_r
+            _add_squares(B, d, road_f[0], road_r[0])
+        if nonlinear:
+            _drive_nonlinear(B, veh, nm, nl, force_f, force_r, road_f, road_r)
+        else:
+            _drive_linear(B, veh, nm, force_f, force_r, road_f, road_r)
         for d in range(hi - lo):
             for i in range(3):
                 sums[i, lo + d] = B[(ROW_SUM + i) * W + d]
