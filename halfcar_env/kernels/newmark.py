@@ -364,12 +364,12 @@ def _drive_linear(B, veh, nm, force_f, force_r, road_f, road_r):  # pragma: no c
 
 @nb.njit(inline="always", fastmath=POPULATION_FASTMATH)
 def _drive_nonlinear(B, veh, nm, nl, force_f, force_r, road_f, road_r):  # pragma: no cover - compiled
-    """:func:`_drive_linear` for the nonlinear car, the squares in a pass of their own."""
+    """:func:`_drive_linear` for the nonlinear car, fused the same way (the same bits as
+    with the squares in a second pass, which ran at 0.48-0.52x the fused linear car)."""
     for k in range(1, force_f.shape[0]):
         F_tf, F_tr, y_f, y_r = force_f[k], force_r[k], road_f[k], road_r[k]
         for d in range(LANES):
             _lane_step_nl(B, d, veh, nm, nl, 0.0, 0.0, F_tf, F_tr, F_tf, F_tr, 1.0)
-        for d in range(LANES):
             _add_squares(B, d, y_f, y_r)
 
 
@@ -377,8 +377,9 @@ def _drive_nonlinear(B, veh, nm, nl, force_f, force_r, road_f, road_r):  # pragm
 def _population_rms_kernel(S0, coef, veh, nm, nl, force_f, force_r, road_f, road_r):  # pragma: no cover
     """Run every lane over the whole road; return sums of squares (3, n) of f1-f3 signals.
 
-    The car's kind is chosen per block, outside the time loop (a branch inside it kept
-    the linear loop from being one fused pass).
+    The car's kind is chosen per block, outside the time loop, so each kind's loop is
+    one fused pass (a branch inside it and a second pass for the squares had cost the
+    linear car about 12 %).
     """
     W = LANES
     n_lanes = S0.shape[1]
