@@ -221,7 +221,7 @@ def main() -> None:
     cp = med["cart"]
     print(f"(b) vector env, {n} envs, env-steps/s (median of {max(1, args.rounds // 2)} rounds)")
     print(f"    CartPoleVectorEnv                                  {cp:14,.0f}")
-    print(f"    HalfCarRoad, fixed road, steps without a reset     {med['clean']:14,.0f}   ratio {med['clean'] / cp:.2f}  (target >= 0.5)")
+    print(f"    HalfCarRoad, fixed road, steps without a reset     {med['clean']:14,.0f}   ratio {med['clean'] / cp:.2f}  (target >= 0.6)")
     print(f"    HalfCarRoad, fixed road, whole episodes            {med['fixed']:14,.0f}   ratio {med['fixed'] / cp:.2f}")
     print(f"    HalfCarRoad, fresh roads, steps without a reset    {med['fresh_clean']:14,.0f}   ratio {med['fresh_clean'] / cp:.2f}  (target >= 0.6)")
     print(f"    HalfCarRoad, fresh roads, whole episodes           {med['fresh']:14,.0f}   ratio {med['fresh'] / cp:.2f}"
