@@ -1,6 +1,10 @@
-"""Batched road synthesis (kernels/roads.py) gives Road.iso8608(...).sample_table(...) bit for bit."""
+"""Batched road synthesis (kernels/roads.py) gives Road.iso8608(...).sample_table(...) bit for bit;
+road/eq3.py's transforms do not depend on the batch; roads agree with the previous version."""
 
 from __future__ import annotations
+
+import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -8,6 +12,8 @@ import pytest
 import halfcar_env as hc
 from halfcar_env.kernels.layout import LANES
 from halfcar_env.kernels.roads import road_layout, sample_iso_roads
+from halfcar_env.road.eq3 import Eq3Buffers, eq3_segment, segment_sums
+from halfcar_env.road.iso8608 import DEFAULT_BAND
 
 WB = hc.VehicleParams().wheelbase
 SEEDS = [0, 7, 12345, 2**63 - 2, 99]
@@ -69,3 +75,87 @@ def test_envs_reset_with_the_same_roads_as_before() -> None:
     _, vinfo = venv.reset(seed=3)
     assert vinfo["road_seed"][0] == info["road_seed"]
     np.testing.assert_array_equal(venv.unwrapped._batch.road_inputs(0), u._batch.road_inputs(0))
+
+
+# ------------------------------------------------------------------ road/eq3.py
+
+
+def test_roads_equal_the_previous_synthesis_to_1e_12() -> None:
+    """Same seed, same road across versions: tests/data holds values of the scipy.fft synthesis
+    (before road/eq3.py); ducc0's transforms and the direct sums round differently, so the
+    roads agree to ~1e-13 of each column's largest value, not bit for bit."""
+    from halfcar_env.road.lead_in import lead_in
+
+    ref = json.loads((Path(__file__).parent / "data" / "roads_before_ducc0.json").read_text())
+    assert len(ref["cases"]) == 9
+    for c in ref["cases"]:
+        road = hc.Road.iso8608(c["classes"], c["segment_length"], seed=c["seed"])
+        table = road.sample_table(c["speed"], c["dt"], WB)
+        assert table.shape[0] == c["n_samples"]
+        close = _within(1e-12)
+        close(table[c["sample_index"]], c["table"], np.array(c["table_scale"]))  # per column
+        y_scale, s_scale = np.abs(road.y_nodes).max(), np.abs(road.dydx_nodes).max()
+        close(road.y_nodes[c["node_index"]], c["y_nodes"], y_scale)
+        close(road.dydx_nodes[c["node_index"]], c["dydx_nodes"], s_scale)
+        lead, spectral = lead_in(road, 12.0)
+        assert spectral == c["lead_spectral"]
+        close(lead.y_nodes[c["lead_index"]], c["lead_y"], y_scale)
+        close(lead.dydx_nodes[c["lead_index"]], c["lead_dydx"], s_scale)
+
+
+def _within(rel: float):  # type: ignore[no-untyped-def]
+    def check(a: np.ndarray, b: list, scale: np.ndarray | float) -> None:
+        err = np.abs(a - np.asarray(b)) / scale
+        assert err.max() < rel, f"{err.max():.3g} of the scale, more than {rel:g}"
+    return check
+
+
+@pytest.mark.parametrize("length", [100.0, 37.5, 7.3])
+def test_segment_sums_do_not_depend_on_the_batch(length: float) -> None:
+    """A road's transform has the same bits alone, in any batch and any slot (eq3 docstring)."""
+    seg = eq3_segment(hc.ROAD_CLASSES["C"], length, DEFAULT_BAND, 2.0)
+    psi = np.random.default_rng(1).uniform(0.0, 2.0 * np.pi, (9, seg.m))
+    alone = [segment_sums(seg, psi[r : r + 1]) for r in range(9)]
+    for roads in (2, 3, 5, 8, 9):
+        sums, ends = segment_sums(seg, psi[:roads])
+        for r in range(roads):
+            assert sums[:, :, r].tobytes() == alone[r][0][:, :, 0].tobytes()
+            assert ends[r].tobytes() == alone[r][1][0].tobytes()
+    z = np.fft.ifft(_coefficients_of(seg, psi[0]), n=seg.n_fft) * seg.n_fft  # an independent transform
+    np.testing.assert_allclose(alone[0][0][:, :, 0].T, z, rtol=0, atol=1e-12 * np.abs(z).max())
+
+
+def _coefficients_of(seg, psi: np.ndarray) -> np.ndarray:
+    c = seg.amps * np.exp(1j * psi)
+    return np.stack((c, c * 2j * np.pi * seg.centres))
+
+
+def test_reused_buffers_are_cleared_for_fewer_harmonics() -> None:
+    """Two segments with the same transform shape but fewer harmonics in the second share buffers."""
+    long, short = (eq3_segment(hc.ROAD_CLASSES["B"], L, DEFAULT_BAND, 2.0) for L in (100.0, 99.6))
+    assert (long.n_fft, long.split) == (short.n_fft, short.split) and short.m < long.m
+    buf = Eq3Buffers(long.split, long.n_fft, 3)
+    rng = np.random.default_rng(2)
+    segment_sums(long, rng.uniform(0, 2 * np.pi, (3, long.m)), buf)
+    psi = rng.uniform(0, 2 * np.pi, (2, short.m))
+    reused = segment_sums(short, psi, buf)[0].copy()
+    assert reused.tobytes() == segment_sums(short, psi)[0].tobytes()
+    with pytest.raises(ValueError, match="do not fit"):
+        segment_sums(short, rng.uniform(0, 2 * np.pi, (5, short.m)), buf)
+
+
+def test_sincos_is_within_one_ulp() -> None:
+    from halfcar_env.road.eq3 import _coefficients
+
+    psi = np.concatenate(([0.0, np.pi / 4, np.pi / 2, np.pi, 1.5 * np.pi, np.nextafter(2 * np.pi, 0.0)],
+                          np.random.default_rng(3).uniform(0.0, 2.0 * np.pi, 20_000)))  # fmt: skip
+    m = psi.size
+    x = np.zeros((1, 2, 1, m), dtype=np.complex128)
+    ones = np.ones(m)
+    _coefficients(psi[None], ones, ones, ones, ones, np.zeros(m), np.ones((1, m), dtype=np.complex128), x,
+                  np.empty((1, 2)))  # fmt: skip
+    c, s = x[0, 0, 0].real, x[0, 0, 0].imag  # A = 1: the cos and sin of the phases
+    for ours, ref in ((c, np.cos(psi)), (s, np.sin(psi))):
+        # within 1 ulp of libm's (itself within 1 ulp); near a zero, within 1e-25 (the
+        # two-part pi/2 of the reduction): absolute errors far below a coefficient's ulp
+        assert (np.abs(ours - ref) <= np.maximum(np.spacing(np.abs(ref)), 1e-25)).all()

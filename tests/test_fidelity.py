@@ -15,7 +15,8 @@ import pytest
 
 import halfcar_env as hc
 from halfcar_env import lyapunov as ly
-from halfcar_env.road.iso8608 import N0, _eq3_direct, segment_sums
+from halfcar_env.road.eq3 import eq3_direct, synthesise_segment
+from halfcar_env.road.iso8608 import N0
 from halfcar_env.road.lead_in import RUN_IN_RANGE, lead_in, sample_with_run_in
 
 P = hc.VehicleParams()
@@ -143,11 +144,10 @@ def test_iso_lead_in_is_eq_3_continued_and_continuous_at_x0() -> None:
     y_right = road.evaluate(np.array([eps]))[0][0]
     assert abs((y_right - y_left) / (2 * eps) - s0[0]) < 1e-3 * max(abs(s0[0]), 1e-3)
     # the nodes are eq. (3) of the first segment, evaluated at x < 0
-    _, _, _, (centres, amps, phases) = segment_sums(hc.ROAD_CLASSES["B"], 150.0, road.band, 2.0,
-                                                    np.random.default_rng(5))  # fmt: skip
+    seg, phases = synthesise_segment(hc.ROAD_CLASSES["B"], 150.0, road.band, 2.0, np.random.default_rng(5))
     for k in (1, 17, 200):
         x = lead.x_nodes[-1 - k] - lead.length
-        y, s = _eq3_direct(x, centres, amps, phases)
+        y, s = eq3_direct(x, seg.centres, seg.amps, phases)
         np.testing.assert_allclose([lead.y_nodes[-1 - k], lead.dydx_nodes[-1 - k]], [y, s], rtol=1e-9, atol=1e-12)
 
 

@@ -1,8 +1,9 @@
-"""ISO 8608 road spectra and Shinozuka-Jan harmonic superposition, eqs. (1)-(3).
+"""ISO 8608 road spectra and the harmonics of Shinozuka-Jan superposition, eqs. (1)-(3).
 
-The displacement PSD of eq. (1), its conversion to time, eq. (2), and the synthesis of
-one road segment by eq. (3) in the *spatial* domain (so one road serves any speed),
-evaluated by one inverse FFT. :class:`halfcar_env.road.Road` builds profiles from it.
+The displacement PSD of eq. (1), its conversion to time, eq. (2), and the harmonics
+(centres and amplitudes) of eq. (3) for one road segment in the *spatial* domain (so one
+road serves any speed). road/eq3.py synthesises a segment from them;
+:class:`halfcar_env.road.Road` builds profiles from it.
 
 Paper: Fossati & Miguel, section 2; interpretations in NOTES.md items 4, 5, 8.
 """
@@ -13,7 +14,6 @@ import math
 from typing import Any
 
 import numpy as np
-import scipy.fft
 from numpy.typing import ArrayLike, NDArray
 
 from ..params import SPEED_RANGE
@@ -172,89 +172,6 @@ def _bins(length: float, band: tuple[float, float]) -> tuple[int, float]:
     # The tiny relative shave stops float noise (e.g. 282.00000000000006) adding a bin.
     m = max(1, math.ceil(span * (1.0 - 1e-12)))
     return m, (n_hi - n_lo) / m
-
-
-def _eq3_direct(
-    x: float, centres: NDArray[np.float64], amps: NDArray[np.float64], phases: NDArray[np.float64]
-) -> tuple[float, float]:
-    """Height and slope of eq. (3) at one distance x, summed term by term."""
-    arg = 2.0 * np.pi * centres * x + phases
-    y = float(np.sum(amps * np.cos(arg)))  # eq. (3)
-    dydx = float(-np.sum(amps * 2.0 * np.pi * centres * np.sin(arg)))  # d/dx of eq. (3)
-    return y, dydx
-
-
-def _synthesise_segment(
-    gd_n0: float, length: float, band: tuple[float, float], w: float, rng: np.random.Generator
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Nodes (x, y, dy/dx) of one eq. (3) realisation on [0, length], x from 0.
-
-    Phases are drawn as ``rng.uniform(0, 2*pi, M)`` (Shinozuka & Jan: independent,
-    uniform in [0, 2pi)).  The cosine sum is evaluated on a uniform grid by one
-    inverse FFT: with n_k = n_s + k dn and grid x_j = j P / N (P = 1/dn),
-    y_j = Re[exp(2 pi i n_s x_j) sum_k c_k exp(2 pi i k j / N)], c_k = A_k e^{i psi_k}.
-    Slopes use the same transform with c_k 2 pi i n_k, i.e. the exact derivative of
-    eq. (3) rather than finite differences.
-    """
-    n_lo = band[0]
-    sums, h, dn, (centres, amps, phases) = segment_sums(gd_n0, length, band, w, rng)
-
-    # Grid nodes strictly inside [0, L); one closer than h/100 to L is dropped so the
-    # last interval never degenerates.  M >= (n_hi - n_lo) L gives L <= P, hence
-    # n_grid <= n_fft.
-    n_grid = math.ceil(length / h - 0.01)
-    j = np.arange(n_grid)
-    sums = sums[:, :n_grid]
-
-    nodes = np.empty((3, n_grid + 1), dtype=np.float64)  # rows: x, y, dy/dx
-    nodes[0, :n_grid] = j * h
-    nodes[1:, :n_grid] = (sums * _carrier(2.0 * np.pi * (n_lo + 0.5 * dn) * h, n_grid)).real
-    # Node at exactly L, from eq. (3) directly (O(M) work).
-    nodes[0, n_grid] = length
-    nodes[1, n_grid], nodes[2, n_grid] = _eq3_direct(length, centres, amps, phases)
-    return nodes[0], nodes[1], nodes[2]
-
-
-def segment_sums(
-    gd_n0: float, length: float, band: tuple[float, float], w: float, rng: np.random.Generator
-) -> tuple[NDArray[np.complex128], float, float, tuple[NDArray[np.float64], ...]]:
-    """The inverse FFT behind :func:`_synthesise_segment`: (sums (2, N), h [m], dn, (n_k, A_k, psi_k)).
-
-    Draws the segment's M phases from ``rng``. Row 0 of ``sums`` is sum_k c_k
-    exp(2 pi i k j / N) with c_k = A_k e^{i psi_k}, row 1 the same with c_k 2 pi i n_k;
-    both are periodic in j with period N, so at x_j = j h (h = P / N, any integer j)
-    eq. (3) is Re[sums[:, j mod N] exp(2 pi i n_s x_j)], n_s = n_lo + dn / 2.
-    """
-    n_hi = band[1]
-    m, dn = _bins(length, band)
-    period = 1.0 / dn
-    dx_max = 1.0 / (_NODES_PER_WAVELENGTH * n_hi)
-    n_fft = scipy.fft.next_fast_len(max(math.ceil(period / dx_max), m))
-    # two complex spectra, their FFT output and three node rows: ~80 bytes per grid point
-    # (checked before the harmonics are computed: nothing big is allocated first)
-    check_memory(80.0 * n_fft, f"synthesising a {length:g} m road segment", "use shorter segments")
-    centres, amps, dn = harmonic_amplitudes(gd_n0, length, band, w)
-    phases = rng.uniform(0.0, 2.0 * np.pi, m)
-    h = period / n_fft
-
-    coeffs = np.zeros((2, n_fft), dtype=np.complex128)
-    coeffs[0, :m] = amps * np.exp(1j * phases)
-    coeffs[1, :m] = coeffs[0, :m] * (2j * np.pi * centres)  # derivative of each term
-    sums = scipy.fft.ifft(coeffs, axis=1)
-    sums *= n_fft
-    return sums, h, dn, (centres, amps, phases)
-
-
-def _carrier(step: float, n: int) -> NDArray[np.complex128]:
-    """exp(1j * step * j) for j = 0 .. n-1, accurate to a few ulp.
-
-    Computed as an outer product of two short exp tables (j = q B + r) because one
-    complex exp per node was the largest cost of synthesis after the FFT.
-    """
-    b = max(1, math.isqrt(n))
-    fine = np.exp(1j * step * np.arange(b))
-    coarse = np.exp(1j * (step * b) * np.arange(-(-n // b)))
-    return (coarse[:, None] * fine[None, :]).ravel()[:n]
 
 
 def check_min_length(lengths: list[float], band: tuple[float, float]) -> None:

@@ -39,7 +39,8 @@ from numpy.typing import NDArray
 
 from ..params import DT_RANGE
 from ..util.validate import Range, positive, real
-from .iso8608 import ISO8608_LIMITS, _carrier, segment_sums
+from .eq3 import _carrier, grid_values, segment_sums, synthesise_segment
+from .iso8608 import ISO8608_LIMITS
 from .profile import LEVELS, Road, RoadInputs
 from .speed import MAX_SAMPLES, SpeedLike, SpeedProfile, as_speed
 
@@ -87,15 +88,16 @@ def _iso_nodes(
 ) -> tuple[NDArray[np.float64], ...]:
     """Nodes (x, y, dy/dx), x from -J h to 0, of eq. (3) for the first segment, J h >= distance.
 
-    The segment's transform is periodic in the grid index (iso8608.segment_sums), so
+    The segment's transform is periodic in the grid index (eq3.segment_sums), so
     x_j = -j h is index N - j (mod N), times the carrier exp(-2 pi i n_s j h).
     """
-    sums, h, dn, _ = segment_sums(gd_n0, length, band, w, np.random.default_rng(seed))
-    n_fft = sums.shape[1]
+    seg, psi = synthesise_segment(gd_n0, length, band, w, np.random.default_rng(seed))
+    sums, _ = segment_sums(seg, psi[None, :])
+    h = seg.h
     J = math.ceil(distance / h) + 1
     j = np.arange(J, -1, -1)  # x ascending: -J h ... 0
-    carrier = np.conj(_carrier(2.0 * np.pi * (band[0] + 0.5 * dn) * h, J + 1))[j]  # exp(2 pi i n_s x_j)
-    values = (sums[:, (-j) % n_fft] * carrier).real
+    carrier = np.conj(_carrier(2.0 * np.pi * (band[0] + 0.5 * seg.dn) * h, J + 1))[j]  # exp(2 pi i n_s x_j)
+    values = grid_values(seg, sums[:, :, 0], -j, carrier)
     nodes = tuple(np.ascontiguousarray(v, dtype=np.float64) for v in (-j * h, values[0], values[1]))
     for arr in nodes:
         arr.flags.writeable = False

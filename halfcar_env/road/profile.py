@@ -30,11 +30,11 @@ from ..params import DT_RANGE
 from ..util.numba_cache import cached_njit
 from ..util.validate import positive, real
 from .csv import HEIGHT_RANGE, LENGTH_RANGE, MIN_SPACING, read_profile, write_profile
+from .eq3 import segment_nodes, synthesise_segment
 from .iso8608 import (
     DEFAULT_BAND,
     ISO8608_LIMITS,
     WAVINESS,
-    _synthesise_segment,
     check_band,
     check_classes,
     check_min_length,
@@ -423,7 +423,7 @@ class Road:
         segments: list[tuple[str, float, float]] = []
         start, y_prev = 0.0, 0.0
         for k, (c, g0, seg_len) in enumerate(zip(letters, g0s, lengths)):
-            x, y, s = _synthesise_segment(g0, seg_len, band, w, rng)
+            x, y, s = segment_nodes(*synthesise_segment(g0, seg_len, band, w, rng))
             if k > 0:
                 # Continue from the previous end height and drop the duplicated
                 # junction node (x[0] + start is the previous segment's last node).
