@@ -1,7 +1,7 @@
 """Road banks: episode roads cut from a few long, pre-synthesised ISO 8608 roads.
 
-The env's default draws a fresh eq. (3) road per episode (kernels/roads.py, ~1 ms of
-synthesis per road). With ``road_bank=K`` (an env option) each segment q of the
+The env's default draws a fresh eq. (3) road per episode (kernels/roads.py, 0.2-0.35 ms
+of CPU per road). With ``road_bank=K`` (an env option) each segment q of the
 episode's layout (class c_q, length L_q) is instead a *window* of one long road of
 its class, ``Road.iso8608(c_q, K L_q, seed=default_rng([road_bank_seed, class index,
 round(L_q [mm])]))``, synthesised once per process and sampled once at the run's

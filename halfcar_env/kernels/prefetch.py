@@ -1,8 +1,8 @@
 """Fresh roads before they are needed: the next episode's roads, synthesised in the background.
 
 With a new road per sub-env and episode, a vector env spends most of a whole episode
-in road synthesis (kernels/roads.py: about 0.4-0.9 ms a road, against about 0.1-0.3 us
-per env-step), unless the synthesis overlaps the stepping. :class:`RoadPrefetch` runs
+in road synthesis (kernels/roads.py: about 0.2-0.35 ms a road on one thread, against
+about 0.15-0.3 us per env-step), unless the synthesis overlaps the stepping. :class:`RoadPrefetch` runs
 :func:`~halfcar_env.kernels.roads.sample_iso_roads` on one background thread, into a
 second lane table, while the lanes drive their current roads: the FFTs and the
 compiled sampling release the GIL, and so does the control kernel, so on two cores
