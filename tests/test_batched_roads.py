@@ -110,10 +110,12 @@ def _within(rel: float):  # type: ignore[no-untyped-def]
     return check
 
 
-@pytest.mark.parametrize("length", [100.0, 37.5, 7.3])
-def test_segment_sums_do_not_depend_on_the_batch(length: float) -> None:
-    """A road's transform has the same bits alone, in any batch and any slot (eq3 docstring)."""
+@pytest.mark.parametrize("length, split", [(100.0, 4), (13.5, 2), (37.5, 1)])
+def test_segment_sums_do_not_depend_on_the_batch(length: float, split: int) -> None:
+    """A road's transform has the same bits alone, in any batch and any slot (eq3 docstring),
+    whether its N splits by 4, by 2 or not at all (padded to whole blocks of rows)."""
     seg = eq3_segment(hc.ROAD_CLASSES["C"], length, DEFAULT_BAND, 2.0)
+    assert seg.split == split
     psi = np.random.default_rng(1).uniform(0.0, 2.0 * np.pi, (9, seg.m))
     alone = [segment_sums(seg, psi[r : r + 1]) for r in range(9)]
     for roads in (2, 3, 5, 8, 9):

@@ -24,8 +24,9 @@ The second table doubles the road-table memory; when the memory budget
 
 It is opt-in (the vector env's ``road_prefetch=True``): the background thread takes the
 second core from the parallel control kernel and competes for the GIL with the
-stepping thread's Python, so the steps between resets slow down while whole
-episodes get faster (README, benchmarks/bench_env.py). A single env is not
+stepping thread's Python, so the steps between resets slow down; since the synthesis
+costs half what it did (road/eq3.py), whole episodes on two cores are faster without it
+(the resets synthesise on both cores; README, benchmarks/bench_env.py). A single env is not
 prefetched: its step is mostly Python, and a background thread that needs the GIL
 now and then would wait for Python's 5 ms switch interval each time. No gymnasium
 import.

@@ -19,11 +19,12 @@ transforms: with j = s + S a and M <= N / S,
     Z_{s + S a} = sum_k (c_k e^{2 pi i s k / N}) e^{2 pi i a k / (N / S)}
 
 (decimation in frequency; the twiddled inputs have the same M terms). Why split at
-all: ducc0 transforms V rows at once in SIMD (V = 4 here) and rounds the rows of an
-incomplete vector differently, so a row's bits would depend on how many rows share
-its call. Split by 4, every road brings 2 x 4 = 8 transforms (heights and slopes),
-a whole number of vectors for any V that divides 8, whatever the batch. (When 4
-does not divide N the split is 2 or 1 and the roads of a call are padded to 8 rows.)
+all: ducc0 transforms blocks of up to 8 rows at once in SIMD and rounds the rows of
+an incomplete block differently, so a row's bits would depend on how many rows share
+its call. Split by 4, every road brings 2 x 4 = 8 transforms (heights and slopes), a
+whole number of blocks, whatever the batch. When 4 does not divide N the split is 2
+(4 rows a road) or 1, and the roads of a call are padded to whole blocks
+(:func:`row_multiple` probes the block size once).
 
 The node at x = L comes from eq. (3) summed term by term; cos(2 pi n_k L + psi_k) is
 the rotation cos a_k cos psi_k - sin a_k sin psi_k of precomputed cos a_k, sin a_k
@@ -48,10 +49,9 @@ from ..util.memory import check_memory
 from ..util.numba_cache import cached_njit
 from .iso8608 import _NODES_PER_WAVELENGTH, _bins, harmonic_amplitudes
 
-__all__ = ["Eq3Buffers", "Eq3Segment", "eq3_direct", "eq3_segment", "grid_values", "segment_nodes", "segment_sums",
-           "synthesise_segment"]
+__all__ = ["Eq3Buffers", "Eq3Segment", "eq3_direct", "eq3_segment", "grid_values", "row_multiple", "segment_nodes",
+           "segment_sums", "synthesise_segment"]
 
-_ROWS = 8  # every transform call covers a multiple of 8 rows (module docstring)
 _CACHE_MAX_N = 1 << 18  # segments with longer transforms are not kept (a 100 km bank road's carrier is 72 MB)
 
 
@@ -85,8 +85,8 @@ class Eq3Segment:
 
     @property
     def pad(self) -> int:
-        """Roads per transform call come in multiples of this (8 rows)."""
-        return _ROWS // (2 * self.split)
+        """Roads per transform call come in multiples of this (whole SIMD vectors of rows)."""
+        return _roads_per_vector(self.split)
 
     @property
     def x_grid(self) -> NDArray[np.float64]:
@@ -100,15 +100,16 @@ def _build(gd_n0: float, length: float, band: tuple[float, float], w: float) -> 
     period = 1.0 / dn
     dx_max = 1.0 / (_NODES_PER_WAVELENGTH * n_hi)
     n_fft = scipy.fft.next_fast_len(max(math.ceil(period / dx_max), m))
-    # transform input and output, carrier, twiddles and three node rows: ~100 bytes per grid point
-    # (checked before the harmonics are computed: nothing big is allocated first)
-    check_memory(100.0 * n_fft, f"synthesising a {length:g} m road segment", "use shorter segments")
+    split = next(s for s in (4, 2, 1) if n_fft % s == 0 and n_fft // s >= m)
+    # one road's transform input and output (64 bytes a grid point, times the padding to whole
+    # blocks of rows), carrier, twiddles and three node rows (~48): checked before anything big
+    check_memory((64.0 * _roads_per_vector(split) + 48.0) * n_fft, f"synthesising a {length:g} m road segment",
+                 "use shorter segments")  # fmt: skip
     centres, amps, dn = harmonic_amplitudes(gd_n0, length, band, w)
     h = period / n_fft
     # Grid nodes strictly inside [0, L); one closer than h/100 to L is dropped so the
     # last interval never degenerates. M >= (n_hi - n_lo) L gives L <= P, so n_grid <= N.
     n_grid = math.ceil(length / h - 0.01)
-    split = next(s for s in (4, 2, 1) if n_fft % s == 0 and n_fft // s >= m)
     two_pi_n = 2.0 * np.pi * centres
     arg_end = two_pi_n * length
     seg = Eq3Segment(
@@ -131,6 +132,33 @@ def eq3_segment(gd_n0: float, length: float, band: tuple[float, float], w: float
     if (1.0 / dn) * _NODES_PER_WAVELENGTH * band[1] > _CACHE_MAX_N:
         return _build(gd_n0, length, band, w)
     return _cached_build(gd_n0, length, band, w)
+
+
+@functools.cache
+def row_multiple() -> int:
+    """Rows per transform call come in multiples of this: the widest block of rows ducc0
+    transforms together (8 here for most lengths, 4 for some). Probed once on a few
+    lengths: the smallest of 4, 8, 16 whose batches give every row the bits it gets
+    among 32 rows (an incomplete block is rounded differently)."""
+    rng = np.random.default_rng(0)
+    for rows in (4, 8, 16):
+        if all(_batches_agree(rng, n, rows) for n in (378, 1134, 2187, 4536)):
+            return rows
+    raise RuntimeError("ducc0 transforms rows in blocks wider than 16; road/eq3.py cannot make a row's bits "
+                       "independent of its batch")  # fmt: skip
+
+
+def _batches_agree(rng: np.random.Generator, n: int, rows: int) -> bool:
+    x = rng.standard_normal((32, n)) + 1j * rng.standard_normal((32, n))
+    together = ducc0.fft.c2c(x, axes=(1,), forward=False, inorm=0, nthreads=1)
+    parts = [ducc0.fft.c2c(x[i : i + rows], axes=(1,), forward=False, inorm=0, nthreads=1) for i in range(0, 32, rows)]
+    return bool(np.array_equal(together, np.concatenate(parts)))
+
+
+def _roads_per_vector(split: int) -> int:
+    """Roads (2 x split transforms each) that fill whole vectors of row_multiple() rows."""
+    rows = row_multiple()
+    return rows // math.gcd(rows, 2 * split)
 
 
 def _carrier(step: float, n: int) -> NDArray[np.complex128]:
@@ -245,7 +273,7 @@ class Eq3Buffers:
 
     def __init__(self, split: int, n_fft: int, capacity: int) -> None:
         self.split, self.n_fft = split, n_fft
-        self.capacity = capacity + (-capacity) % (_ROWS // (2 * split))
+        self.capacity = capacity + (-capacity) % _roads_per_vector(split)
         p = n_fft // split
         self.x = np.zeros((self.capacity, 2, split, p), dtype=np.complex128)
         self.out = np.empty((n_fft, 2, self.capacity), dtype=np.complex128)
