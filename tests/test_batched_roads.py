@@ -144,6 +144,8 @@ def test_reused_buffers_are_cleared_for_fewer_harmonics() -> None:
     assert reused.tobytes() == segment_sums(short, psi)[0].tobytes()
     with pytest.raises(ValueError, match="do not fit"):
         segment_sums(short, rng.uniform(0, 2 * np.pi, (5, short.m)), buf)
+    with pytest.raises(ValueError, match="psi must be"):
+        segment_sums(short, psi[:, :-1], buf)
 
 
 def test_sincos_is_within_one_ulp() -> None:

@@ -13,14 +13,14 @@ here is road/profile.py's), without building ``Road`` objects. The work splits i
   (:class:`SamplingPlan`);
 * what does, per group of up to 16 roads (one lane block): the phases (numpy's
   ``default_rng(seed).uniform`` stream, compiled: util/pcg64.py), then per
-  segment and per 8 roads eq3.segment_sums (coefficients, one ducc0 call of 64
-  transforms) and one compiled pass that evaluates and joins the nodes of the 8
+  segment and per 8 roads eq3.segment_sums (coefficients, one ducc0 call of 8 rows a
+  road) and one compiled pass that evaluates and joins the nodes of the 8
   roads into a node-major table (roads inner); then one compiled call that evaluates
   the cubic Hermite curve of all 16 roads at once (the factors depend only on the
   sample, so they are formed once and applied to 16 contiguous node columns), writing
   the table ``own[blk, k, j, d]`` of ``LaneBatch`` a whole cache line at a time.
 
-check_batched.py (tests/test_batched_roads.py) tests the equality end to end.
+tests/test_batched_roads.py tests the equality end to end.
 
 Paper: Fossati & Miguel, section 2, eq. (3); road/eq3.py has the synthesis itself.
 """
@@ -59,6 +59,7 @@ from .layout import LANES
 
 __all__ = ["RoadLayout", "SamplingPlan", "road_layout", "sample_iso_roads", "sampling_plan"]
 
+_KEPT = 3  # transform buffers kept per thread
 _SUB = 8  # roads per transform call: 64 transforms, 2.3 MB of buffers (measured: ~7% faster than 4, faster than 2 or 16)
 
 # ---------------------------------------------------------------- seed-independent data
@@ -414,7 +415,7 @@ def _buffers(seg: Eq3Segment, roads: int) -> Eq3Buffers:
     key = (seg.split, seg.n_fft, min(roads, _SUB))
     buf = cache.get(key)
     if buf is None:
-        if len(cache) >= 8:  # layouts come and go: keep a few
+        if len(cache) >= _KEPT:  # layouts come and go: keep a few (sample_iso_roads' memory check counts them)
             cache.clear()
         buf = cache[key] = Eq3Buffers(seg.split, seg.n_fft, key[2])
     return buf
@@ -458,7 +459,7 @@ def sample_iso_roads(
     groups = _groups(blk, slot, out4.shape[3])
     width = max((g.size for g in groups), default=0)
     n_fft = max(seg.n_fft for seg in layout.segments)
-    check_memory(max(1, threads) * (64.0 * (_SUB + 3) * n_fft + 16.0 * width * layout.x_nodes.size),
+    check_memory(max(1, threads) * (64.0 * _KEPT * (_SUB + 3) * n_fft + 16.0 * width * layout.x_nodes.size),
                  f"the transforms and nodes of {width} roads of {layout.length:g} m", "use shorter segments")  # fmt: skip
 
     def run(part: list[NDArray[np.int64]]) -> None:

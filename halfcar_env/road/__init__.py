@@ -1,6 +1,7 @@
 """Road profiles: ISO 8608 spectra and synthesis (eqs. 1-3), profiles and their sampling.
 
-* :mod:`.iso8608` -- classes, PSD (eqs. 1-2), harmonic amplitudes, FFT synthesis of eq. (3)
+* :mod:`.iso8608` -- classes, PSD (eqs. 1-2), harmonic amplitudes of eq. (3)
+* :mod:`.eq3` -- eq. (3) on the node grid: the one synthesis of every ISO road (ducc0 transforms)
 * :mod:`.profile` -- :class:`Road` (Hermite curve, composite and measured roads),
   :class:`RoadInputs` (the time-domain wheel inputs of eq. 20)
 * :mod:`.csv` -- measured profiles as ``distance [m],height [m]`` files

@@ -19,10 +19,11 @@ transforms: with j = s + S a and M <= N / S,
     Z_{s + S a} = sum_k (c_k e^{2 pi i s k / N}) e^{2 pi i a k / (N / S)}
 
 (decimation in frequency; the twiddled inputs have the same M terms). Why split at
-all: ducc0 transforms blocks of up to 8 rows at once in SIMD and rounds the rows of
-an incomplete block differently, so a row's bits would depend on how many rows share
-its call. Split by 4, every road brings 2 x 4 = 8 transforms (heights and slopes), a
-whole number of blocks, whatever the batch. When 4 does not divide N the split is 2
+all: ducc0 takes a call's rows in SIMD blocks of up to 8 (by output stride: here the
+same row of neighbouring roads) and rounds the rows of an incomplete block
+differently, so a row's bits would depend on how many rows share its call. Split by 4,
+every road brings 2 x 4 = 8 transforms (heights and slopes), so every call's row count
+is a whole number of blocks, whatever the batch. When 4 does not divide N the split is 2
 (4 rows a road) or 1, and the roads of a call are padded to whole blocks
 (:func:`row_multiple` probes the block size once).
 
@@ -149,10 +150,17 @@ def row_multiple() -> int:
 
 
 def _batches_agree(rng: np.random.Generator, n: int, rows: int) -> bool:
+    """32 rows transformed together and ``rows`` at a time, written as segment_sums writes
+    them (node-major: the rows of a node side by side), give the same bits."""
     x = rng.standard_normal((32, n)) + 1j * rng.standard_normal((32, n))
-    together = ducc0.fft.c2c(x, axes=(1,), forward=False, inorm=0, nthreads=1)
-    parts = [ducc0.fft.c2c(x[i : i + rows], axes=(1,), forward=False, inorm=0, nthreads=1) for i in range(0, 32, rows)]
-    return bool(np.array_equal(together, np.concatenate(parts)))
+
+    def transform(block: NDArray[np.complex128]) -> NDArray[np.complex128]:
+        out = np.empty((n, block.shape[0]), dtype=np.complex128)
+        ducc0.fft.c2c(block, axes=(1,), forward=False, inorm=0, out=out.T, nthreads=1)
+        return out
+
+    parts = [transform(x[i : i + rows]) for i in range(0, 32, rows)]
+    return bool(np.array_equal(transform(x), np.concatenate(parts, axis=1)))
 
 
 def _roads_per_vector(split: int) -> int:
@@ -294,6 +302,8 @@ def segment_sums(seg: Eq3Segment, psi: NDArray[np.float64], buf: Eq3Buffers | No
     c_k 2 pi i n_k (slopes) of road r, periodic in j; ``ends[r]`` eq. (3)'s height and
     slope at x = L. Views into ``buf`` (a new one if None), valid until its next use.
     """
+    if psi.ndim != 2 or psi.shape[1] != seg.m:
+        raise ValueError(f"psi must be (roads, {seg.m}): the segment's phases, got shape {psi.shape}")
     roads = psi.shape[0]
     if buf is None:
         buf = Eq3Buffers(seg.split, seg.n_fft, roads)
