@@ -100,7 +100,7 @@ def _layout(letters: tuple[str, ...], lengths: tuple[float, ...], band: tuple[fl
         if g0 is None:
             raise ValueError(f"ISO 8608 class {c} has no {level} limit; choose another level")
         seg = eq3_segment(g0, seg_len, band, w)
-        x = np.concatenate((seg.x_grid, [seg.length]))  # as eq3.segment_nodes
+        x = seg.x_nodes
         # Road.iso8608: a later segment drops its first node (the previous end node
         # stays) and is shifted to start where the previous one ended
         xs.append(x if q == 0 else x[1:] + start)

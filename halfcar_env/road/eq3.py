@@ -90,9 +90,12 @@ class Eq3Segment:
         return _roads_per_vector(self.split)
 
     @property
-    def x_grid(self) -> NDArray[np.float64]:
-        """The grid nodes' distances j h [m], j < n_grid."""
-        return np.arange(self.n_grid, dtype=np.float64) * self.h
+    def x_nodes(self) -> NDArray[np.float64]:
+        """The nodes' distances from the segment's start [m]: the grid j h, j < n_grid, then L."""
+        x = np.empty(self.n_grid + 1)
+        x[: self.n_grid] = np.arange(self.n_grid, dtype=np.float64) * self.h
+        x[self.n_grid] = self.length
+        return x
 
 
 def _build(gd_n0: float, length: float, band: tuple[float, float], w: float) -> Eq3Segment:
@@ -124,15 +127,20 @@ def _build(gd_n0: float, length: float, band: tuple[float, float], w: float) -> 
     return seg
 
 
-_cached_build = functools.lru_cache(maxsize=32)(_build)
+_SEGMENTS: dict[tuple[float, float, tuple[float, float], float], Eq3Segment] = {}  # arguments -> short segment
 
 
 def eq3_segment(gd_n0: float, length: float, band: tuple[float, float], w: float) -> Eq3Segment:
     """The :class:`Eq3Segment` of a segment (validated arguments; cached unless its transform is long)."""
-    m, dn = _bins(length, band)
-    if (1.0 / dn) * _NODES_PER_WAVELENGTH * band[1] > _CACHE_MAX_N:
-        return _build(gd_n0, length, band, w)
-    return _cached_build(gd_n0, length, band, w)
+    key = (gd_n0, length, band, w)
+    seg = _SEGMENTS.get(key)
+    if seg is None:
+        seg = _build(gd_n0, length, band, w)
+        if seg.n_fft <= _CACHE_MAX_N:
+            if len(_SEGMENTS) >= 32:
+                _SEGMENTS.clear()
+            _SEGMENTS[key] = seg
+    return seg
 
 
 @functools.cache
@@ -334,8 +342,7 @@ def segment_nodes(seg: Eq3Segment, psi: NDArray[np.float64]
     """Nodes (x, y, dy/dx) of one eq. (3) realisation (phases ``psi``, (M,)) on [0, L], x from 0."""
     sums, ends = segment_sums(seg, psi[None, :])
     nodes = np.empty((3, seg.n_grid + 1))  # rows: x, y, dy/dx
-    nodes[0, : seg.n_grid] = seg.x_grid
-    nodes[0, seg.n_grid] = seg.length
+    nodes[0] = seg.x_nodes
     nodes[1:, : seg.n_grid] = grid_values(seg, sums[:, :, 0], np.arange(seg.n_grid), seg.carrier)
     nodes[1:, seg.n_grid] = ends[0]
     return nodes[0], nodes[1], nodes[2]
