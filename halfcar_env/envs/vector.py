@@ -58,6 +58,12 @@ from .observations import OBS_BOUND
 from .rewards import REWARD_INFO_KEYS, design_reward
 from .single import as_action
 
+# the layout's named outputs, bound once (module globals are cheaper than L.X lookups per step)
+_REWARD, _TERMS, _POWER, _COST, _T = L.OUT_REWARD, L.OUT_REWARD_TERMS, L.OUT_MEAN_POWER, L.OUT_COST, L.OUT_T
+_HITS, _LIFTS, _TRUNCATED, _TERMINATED = L.OUT_EPISODE_HITS, L.OUT_EPISODE_LIFTOFFS, L.OUT_TRUNCATED, L.OUT_TERMINATED
+assert _LIFTS == _HITS + 1 and _TERMINATED == _TRUNCATED + 1, "the step reads these rows in pairs"
+_RV, _STATE, _FORCE, _DAMPING = L.VEC["reward_vector"], L.VEC["state"], L.VEC["force"], L.VEC["damping"]
+
 AUTORESET_MODES: Final[dict[str, AutoresetMode]] = {
     "same_step": AutoresetMode.SAME_STEP, "next_step": AutoresetMode.NEXT_STEP,
 }  # fmt: skip
@@ -83,12 +89,24 @@ def _with_masks(infos: dict[str, NDArray[Any]], mask: NDArray[np.bool_]) -> dict
 
 
 def _for_everyone(infos: dict[str, NDArray[Any]], n: int) -> dict[str, Any]:
-    """:func:`_with_masks` when all n envs report (every step without a reset: kept short)."""
+    """:func:`_with_masks` when all n envs report (every step without a reset: kept short,
+    it runs every step; a fresh writable mask per key, as Sync's)."""
     out: dict[str, Any] = {}
-    for (key, value), row in zip(infos.items(), np.ones((len(infos), n), dtype=bool)):
-        out[key] = _for_everyone(value, n) if isinstance(value, dict) else value
-        out["_" + key] = row
+    masks = np.empty((len(infos), n), dtype=bool)
+    masks.fill(True)  # measured: cheaper than np.ones
+    for (key, value), row in zip(infos.items(), masks):
+        out[key] = _for_everyone(value, n) if type(value) is dict else value
+        out[_MASK_KEYS.get(key) or _mask_key(key)] = row
     return out
+
+
+_MASK_KEYS: dict[str, str] = {}  # info key -> "_key", formed once
+
+
+def _mask_key(key: str) -> str:
+    if len(_MASK_KEYS) < 1024:  # keys are a fixed set (a user's reset options cannot grow it much)
+        _MASK_KEYS[key] = "_" + key
+    return "_" + key
 
 
 def _merged(step: dict[str, NDArray[Any]], reset: dict[str, NDArray[Any]], ids: NDArray[np.int64],
@@ -339,30 +357,32 @@ class HalfCarRoadVectorEnv(VectorEnv):
         if not batch.loaded:
             raise RuntimeError("call reset() before step()")
         obs, out, vec = batch.step(np.ascontiguousarray(a))
-        rewards = out[L.OUT_REWARD].copy()
-        terminated = out[L.OUT_TERMINATED] > 0.0
-        truncated = out[L.OUT_TRUNCATED] > 0.0
-        return self._autoreset(obs, rewards, terminated, truncated, self._step_infos(out, vec))
+        flags = out[_TRUNCATED : _TERMINATED + 1] > 0.0  # both flags in one comparison (adjacent rows)
+        # out is fresh every step: its reward row can be handed out as it is
+        return self._autoreset(obs, out[_REWARD], flags[1], flags[0], self._step_infos(out, vec),
+                               ended=bool(np.count_nonzero(flags)))  # fmt: skip
 
     def _autoreset(self, obs: NDArray[np.float32], rewards: NDArray[np.float64], terminated: NDArray[np.bool_],
-                   truncated: NDArray[np.bool_], step: dict[str, NDArray[Any]]
+                   truncated: NDArray[np.bool_], step: dict[str, NDArray[Any]], ended: bool = True
                    ) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_],
                               dict[str, Any]]:  # fmt: skip
-        """Gymnasium's SyncVectorEnv autoreset semantics, key for key, over one batched step."""
+        """Gymnasium's SyncVectorEnv autoreset semantics, key for key, over one batched step
+        (``ended`` False: no sub-env ended this step, known without forming the mask)."""
         n = self.num_envs
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             ids = np.flatnonzero(self._pending)  # ended last step: reset now, action ignored
-            infos = _for_everyone(step, n)
             if ids.size:
                 obs[ids], reset = self._reset_lanes(ids, {})
                 rewards[ids] = 0.0
                 terminated[ids] = False
                 truncated[ids] = False
                 infos = _merged(step, reset, ids, n)
+            else:
+                infos = _for_everyone(step, n)
             self._pending = terminated | truncated
             return obs, rewards, terminated, truncated, infos
-        done = terminated | truncated
-        if not done.any():
+        done = terminated | truncated if ended else None
+        if done is None or not done.any():
             return obs, rewards, terminated, truncated, _for_everyone(step, n)
         ids = np.flatnonzero(done)
         final = _final(obs, step, done)
@@ -372,21 +392,15 @@ class HalfCarRoadVectorEnv(VectorEnv):
     def _step_infos(self, out: NDArray[np.float64], vec: NDArray[np.float64]) -> dict[str, NDArray[Any]]:
         """The single env's step info keys as arrays over envs (out and vec are fresh every step,
         so their rows and column slices can be handed out)."""
-        r = L.OUT_REWARD_TERMS
-        return {
-            **{key: out[r + j] for j, key in enumerate(REWARD_INFO_KEYS)},
-            "reward_vector": vec[:, L.VEC["reward_vector"]],
-            "state": vec[:, L.VEC["state"]],
-            "travel_limit_hits": out[L.OUT_EPISODE_HITS].astype(np.int64),
-            "tire_liftoffs": out[L.OUT_EPISODE_LIFTOFFS].astype(np.int64),
-            "actuator_force": vec[:, L.VEC["force"]],
-            "actuator_power": out[L.OUT_MEAN_POWER],
-            "damping": vec[:, L.VEC["damping"]],
-            "t": out[L.OUT_T],
-            "cost": out[L.OUT_COST],
-            "road_seed": self.road_seeds.copy(),
-            **dict(zip(("speed", "x"), self._wheel_motion(out[L.OUT_T]))),
-        }
+        infos = dict(zip(REWARD_INFO_KEYS, out[_TERMS : _TERMS + len(REWARD_INFO_KEYS)]))
+        counts = out[_HITS : _LIFTS + 1].astype(np.int64)  # episode hits and lift-offs: one conversion
+        t = out[_T]
+        speed, x = self._wheel_motion(t)
+        infos.update(reward_vector=vec[:, _RV], state=vec[:, _STATE], travel_limit_hits=counts[0],
+                     tire_liftoffs=counts[1], actuator_force=vec[:, _FORCE], actuator_power=out[_POWER],
+                     damping=vec[:, _DAMPING], t=t, cost=out[_COST], road_seed=self.road_seeds.copy(), speed=speed,
+                     x=x)  # fmt: skip
+        return infos
 
     def _wheel_motion(self, t: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """(speed, front-wheel position) of every sub-env at its time t."""

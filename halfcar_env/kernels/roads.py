@@ -213,31 +213,45 @@ def _phases(words: NDArray[np.uint64], counts: NDArray[np.int64], out: NDArray[n
 # --------------------------------------------------------------------- compiled kernels
 
 
-@cached_njit(nogil=True)
+@nb.njit(inline="always")
+def _join_nodes(sums, ends, carrier, n_grid, q, g0, nodes, c0, width):  # pragma: no cover - compiled
+    """:func:`_join_segment` for ``width`` roads: a literal width (the usual 8) lets LLVM
+    vectorise each node's loop without a remainder (measured: 1.8x faster)."""
+    first = 0 if q == 0 else 1
+    delta = np.zeros(width)
+    if q > 0:
+        for r in range(width):
+            delta[r] = nodes[0, g0 - 1, c0 + r] - grid_value(carrier[0], sums[0, 0, r])
+    ys = nodes[0, :, c0 : c0 + width]
+    ss = nodes[1, :, c0 : c0 + width]
+    for j in range(first, n_grid):
+        cj = carrier[j]
+        g = g0 + j - first
+        if q > 0:
+            for r in range(width):
+                ys[g, r] = grid_value(cj, sums[j, 0, r]) + delta[r]
+        else:  # segment 0 is not shifted
+            for r in range(width):
+                ys[g, r] = grid_value(cj, sums[j, 0, r])
+        for r in range(width):
+            ss[g, r] = grid_value(cj, sums[j, 1, r])
+    g = g0 + n_grid - first  # the end node at x = L
+    for r in range(width):
+        ys[g, r] = ends[r, 0] + delta[r] if q > 0 else ends[r, 0]
+        ss[g, r] = ends[r, 1]
+
+
+@cached_njit(nogil=True, noalias=True)
 def _join_segment(sums, ends, carrier, n_grid, q, g0, nodes, c0):  # pragma: no cover - compiled
     """Heights and slopes of segment q's nodes of roads c0, c0 + 1, ... (sums[:, :, r],
     ends[r]) into nodes[0 / 1, g, c0 + r], from node g0 on, joined as Road.iso8608
     joins them: a later segment drops its grid node 0 and is shifted by
     y_prev - y_q(0), y_prev the previous segment's (shifted) end height at g0 - 1.
     Nodes outer, roads inner: the loads and stores are contiguous."""
-    n_roads = sums.shape[2]
-    first = 0 if q == 0 else 1
-    delta = np.zeros(n_roads)
-    for r in range(n_roads):
-        if q > 0:
-            delta[r] = nodes[0, g0 - 1, c0 + r] - grid_value(carrier[0], sums[0, 0, r])
-    for j in range(first, n_grid):
-        cj = carrier[j]
-        g = g0 + j - first
-        for r in range(n_roads):
-            y = grid_value(cj, sums[j, 0, r])
-            nodes[0, g, c0 + r] = y + delta[r] if q > 0 else y  # segment 0 is not shifted
-        for r in range(n_roads):
-            nodes[1, g, c0 + r] = grid_value(cj, sums[j, 1, r])
-    g = g0 + n_grid - first  # the end node at x = L
-    for r in range(n_roads):
-        nodes[0, g, c0 + r] = ends[r, 0] + delta[r] if q > 0 else ends[r, 0]
-        nodes[1, g, c0 + r] = ends[r, 1]
+    if sums.shape[2] == _SUB:
+        _join_nodes(sums, ends, carrier, n_grid, q, g0, nodes, c0, _SUB)
+    else:
+        _join_nodes(sums, ends, carrier, n_grid, q, g0, nodes, c0, sums.shape[2])
 
 
 @nb.njit(inline="always")
@@ -267,7 +281,7 @@ def _hermite(y0, y1, m0, m1, c8):  # pragma: no cover - compiled
     return y, s
 
 
-@cached_njit()
+@cached_njit(noalias=True)
 def _tile_block(ys, ss, node, th, flat, scale, out, c, b, k0, k1):  # pragma: no cover - compiled
     """Samples k0 .. k1-1 of one wheel (columns c, c + 1) of a whole block (road i in slot i).
 
@@ -284,7 +298,7 @@ def _tile_block(ys, ss, node, th, flat, scale, out, c, b, k0, k1):  # pragma: no
             out[b, k, c + 1, i] = scale * (0.0 if flat_k else s)
 
 
-@cached_njit()
+@cached_njit(noalias=True)
 def _tile_lanes(ys, ss, node, th, flat, scale, out, c, blk, lane, k0, k1, tmp):  # pragma: no cover
     """As _tile_block for any roads and lanes: each sample's values are formed in tmp
     (vectorised across roads), then stored lane by lane."""
@@ -302,7 +316,7 @@ def _tile_lanes(ys, ss, node, th, flat, scale, out, c, blk, lane, k0, k1, tmp): 
             out[blk[i], k, c + 1, lane[i]] = tmp[1, i]
 
 
-@cached_njit()
+@cached_njit(noalias=True)
 def _tile_road(ys, ss, node, th, flat, scale, out, c, blk, lane, k0, k1):  # pragma: no cover - compiled
     """As _tile_block for a few roads, road by road along the samples."""
     for i in range(blk.size):

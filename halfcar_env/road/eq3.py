@@ -228,7 +228,7 @@ def _sincos(psi, cs, sn):  # pragma: no cover - compiled
         sn[k] = -b if q >= 2.0 else b
 
 
-@cached_njit(nogil=True)
+@cached_njit(nogil=True, noalias=True)
 def _coefficients(psi, amps, two_pi_n, slope_w, cos_end, sin_end, twiddle, x, ends):  # pragma: no cover - compiled
     """x[r, 0 / 1, s, k] = c_k, c_k 2 pi i n_k, times twiddle[s, k]; ends[r] = (y, dy/dx) at x = L.
 
@@ -267,7 +267,7 @@ def grid_value(carrier, z):  # pragma: no cover - compiled
     return carrier.real * z.real - carrier.imag * z.imag
 
 
-@cached_njit(nogil=True)
+@cached_njit(nogil=True, noalias=True)
 def _grid_values(sums, carrier, index, out):  # pragma: no cover - compiled
     """out[w, i] = Re[carrier[i] sums[index[i], w]] for the two rows (height, slope)."""
     for w in range(2):

@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 import numba as nb
+from numba.core.compiler import CompilerBase, DefaultPassBuilder
 
 __all__ = ["cache_available", "cached_njit", "kernel_sources_stamp"]
 
@@ -106,6 +107,25 @@ def cache_available() -> bool:
     return _CACHE_OK
 
 
-def cached_njit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
-    """``numba.njit(**options, cache=True)`` with the dependency-aware stamp."""
+class _NoAliasCompiler(CompilerBase):
+    """Numba's nopython pipeline with its ``noalias`` flag set: the kernel's array
+    arguments are declared to LLVM as not overlapping (what numba already declares for
+    the gufuncs of its parallel loops, when it finds no aliasing)."""
+
+    def define_pipelines(self) -> list[Any]:
+        self.state.flags.noalias = True
+        return [DefaultPassBuilder.define_nopython_pipeline(self.state)]
+
+
+def cached_njit(*, noalias: bool = False, **options: Any) -> Callable[[Callable[..., Any]], Any]:
+    """``numba.njit(**options, cache=True)`` with the dependency-aware stamp.
+
+    ``noalias=True`` promises that no two array arguments share memory that the kernel
+    writes (every caller must keep the promise: it is not checked). LLVM then
+    vectorises the loops without a run-time overlap test before each one; a kernel
+    whose inner loop is short (16 lanes) and re-entered per sample ran twice as fast
+    (measured on the Hermite sampling of kernels/roads.py), with the same bits.
+    """
+    if noalias:
+        options["pipeline_class"] = _NoAliasCompiler
     return nb.njit(cache=_CACHE_OK, **options)
