@@ -138,8 +138,9 @@ def _scatter(out: dict[str, Any], rows: dict[str, Any], ids: NDArray[np.int64], 
 def _final(obs: NDArray[np.float32], step: dict[str, NDArray[Any]], done: NDArray[np.bool_]) -> dict[str, Any]:
     """``final_obs`` / ``final_info`` of the envs that ended this step (SAME_STEP)."""
     final_obs = np.full(done.size, None, dtype=object)
-    for i in np.flatnonzero(done):
-        final_obs[i] = obs[i].copy()
+    ids = np.flatnonzero(done)
+    for i, row in zip(ids.tolist(), obs[ids]):  # rows of one copy: each env's own memory, one allocation
+        final_obs[i] = row
     return {"final_obs": final_obs, "_final_obs": done.copy(), "final_info": _with_masks(step, done),
             "_final_info": done.copy()}  # fmt: skip
 

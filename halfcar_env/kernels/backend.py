@@ -301,9 +301,11 @@ class LaneBatch:
         """Road inputs at sample 0 of each lane, (m, 4) float64 (as the kernel sees them)."""
         ids = np.atleast_1d(np.asarray(lane_ids, dtype=np.int64))
         out = np.empty((ids.size, 4))
-        for m, i in enumerate(ids):
-            blk, d = divmod(int(i), LANES)
-            out[m] = self.shared[0] if self.lanes[i, LANE_ROAD] == 0 else self.own[blk, 0, :, d]
+        own = self.lanes[ids, LANE_ROAD] != 0
+        out[~own] = self.shared[0]
+        if own.any():  # all lanes at once (a loop over 1024 lanes took 2 ms of each reset)
+            blk, d = np.divmod(ids[own], LANES)
+            out[own] = self.own[blk, 0, :, d]
         return out
 
     # ---- lanes

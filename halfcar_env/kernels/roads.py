@@ -250,6 +250,8 @@ def _join_segment(sums, ends, carrier, n_grid, q, g0, nodes, c0):  # pragma: no 
     Nodes outer, roads inner: the loads and stores are contiguous."""
     if sums.shape[2] == _SUB:
         _join_nodes(sums, ends, carrier, n_grid, q, g0, nodes, c0, _SUB)
+    elif sums.shape[2] == 1:  # one road (a single env's reset): 3x faster than at a run-time width
+        _join_nodes(sums, ends, carrier, n_grid, q, g0, nodes, c0, 1)
     else:
         _join_nodes(sums, ends, carrier, n_grid, q, g0, nodes, c0, sums.shape[2])
 
