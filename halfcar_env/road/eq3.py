@@ -228,12 +228,9 @@ def _sincos(psi, cs, sn):  # pragma: no cover - compiled
         sn[k] = -b if q >= 2.0 else b
 
 
-@cached_njit(nogil=True, noalias=True)
-def _coefficients(psi, amps, two_pi_n, slope_w, cos_end, sin_end, twiddle, x, ends):  # pragma: no cover - compiled
-    """x[r, 0 / 1, s, k] = c_k, c_k 2 pi i n_k, times twiddle[s, k]; ends[r] = (y, dy/dx) at x = L.
-
-    Complex products written out (numba compiles them without FMA contraction).
-    """
+@nb.njit(inline="always")
+def _coefficient_rows(psi, amps, two_pi_n, slope_w, cos_end, sin_end, twiddle, x, ends, split):  # pragma: no cover
+    """:func:`_coefficients` for ``split`` twiddled rows (a literal 4 unrolls the row loop)."""
     m = psi.shape[1]
     cos_psi = np.empty(m)
     sin_psi = np.empty(m)
@@ -250,7 +247,7 @@ def _coefficients(psi, amps, two_pi_n, slope_w, cos_end, sin_end, twiddle, x, en
             di = cr * two_pi_n[k]
             x[r, 0, 0, k] = complex(cr, ci)
             x[r, 1, 0, k] = complex(dr, di)
-            for s in range(1, twiddle.shape[0]):
+            for s in range(1, split):
                 wr = twiddle[s, k].real
                 wi = twiddle[s, k].imag
                 x[r, 0, s, k] = complex(cr * wr - ci * wi, cr * wi + ci * wr)
@@ -259,6 +256,18 @@ def _coefficients(psi, amps, two_pi_n, slope_w, cos_end, sin_end, twiddle, x, en
             s_end += slope_w[k] * (sin_end[k] * cs + cos_end[k] * sn)  # A_k 2 pi n_k sin(a_k + psi_k)
         ends[r, 0] = y_end
         ends[r, 1] = -s_end
+
+
+@cached_njit(nogil=True, noalias=True)
+def _coefficients(psi, amps, two_pi_n, slope_w, cos_end, sin_end, twiddle, x, ends):  # pragma: no cover - compiled
+    """x[r, 0 / 1, s, k] = c_k, c_k 2 pi i n_k, times twiddle[s, k]; ends[r] = (y, dy/dx) at x = L.
+
+    Complex products written out (numba compiles them without FMA contraction).
+    """
+    if twiddle.shape[0] == 4:  # the usual split: ~20 % faster at a literal row count (measured)
+        _coefficient_rows(psi, amps, two_pi_n, slope_w, cos_end, sin_end, twiddle, x, ends, 4)
+    else:
+        _coefficient_rows(psi, amps, two_pi_n, slope_w, cos_end, sin_end, twiddle, x, ends, twiddle.shape[0])
 
 
 @nb.njit(inline="always")
