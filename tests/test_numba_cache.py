@@ -87,3 +87,33 @@ def test_layout_change_recompiles_and_runs(package_copy: Path) -> None:
     assert not loaded_from_cache(log, "interval_serial") and not loaded_from_cache(log, "_population_rms_kernel")
     np.testing.assert_allclose(moved["f"], base["f"], rtol=1e-9)
     np.testing.assert_allclose(moved["rewards"], base["rewards"], rtol=1e-9)
+
+
+def _add(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    for i in range(out.size):
+        out[i] = a[i] + b[i]
+
+
+def _define_line(dispatcher: object) -> str:
+    ir = "".join(dispatcher.inspect_llvm().values())  # type: ignore[attr-defined]
+    return next(line for line in ir.splitlines() if line.startswith("define") and "_add" in line)
+
+
+def test_noalias_promise_reaches_llvm() -> None:
+    """``cached_njit(noalias=True)`` compiles through the noalias pipeline, which marks the
+    arrays' data pointers ``noalias`` for LLVM (so the synthesis kernels' 16-lane loops
+    vectorise without a run-time overlap test) and gives the plain build's values."""
+    import numba as nb
+
+    from halfcar_env.util.numba_cache import _NoAliasCompiler, cached_njit
+
+    assert cached_njit(noalias=True)(_add)._compiler.pipeline_class is _NoAliasCompiler
+    assert cached_njit()(_add)._compiler.pipeline_class is not _NoAliasCompiler
+    plain, promised = nb.njit(_add), nb.njit(pipeline_class=_NoAliasCompiler)(_add)  # uncached: inspectable
+    x = np.linspace(-1.0, 2.0, 37)
+    out_plain, out_promised = np.empty_like(x), np.empty_like(x)
+    plain(x, x[::-1].copy(), out_plain)
+    promised(x, x[::-1].copy(), out_promised)
+    assert np.array_equal(out_plain, out_promised)
+    # three arrays: each one's meminfo, parent and data pointers gain the attribute
+    assert _define_line(promised).count("noalias") >= _define_line(plain).count("noalias") + 3
