@@ -96,17 +96,8 @@ def _for_everyone(infos: dict[str, NDArray[Any]], n: int) -> dict[str, Any]:
     masks.fill(True)  # measured: cheaper than np.ones
     for (key, value), row in zip(infos.items(), masks):
         out[key] = _for_everyone(value, n) if type(value) is dict else value
-        out[_MASK_KEYS.get(key) or _mask_key(key)] = row
+        out["_" + key] = row
     return out
-
-
-_MASK_KEYS: dict[str, str] = {}  # info key -> "_key", formed once
-
-
-def _mask_key(key: str) -> str:
-    if len(_MASK_KEYS) < 1024:  # keys are a fixed set (a user's reset options cannot grow it much)
-        _MASK_KEYS[key] = "_" + key
-    return "_" + key
 
 
 def _merged(step: dict[str, NDArray[Any]], reset: dict[str, NDArray[Any]], ids: NDArray[np.int64],
