@@ -95,7 +95,7 @@ def _for_everyone(infos: dict[str, NDArray[Any]], n: int) -> dict[str, Any]:
     masks = np.empty((len(infos), n), dtype=bool)
     masks.fill(True)  # measured: cheaper than np.ones
     for (key, value), row in zip(infos.items(), masks):
-        out[key] = _for_everyone(value, n) if type(value) is dict else value
+        out[key] = _for_everyone(value, n) if isinstance(value, dict) else value
         out["_" + key] = row
     return out
 
@@ -130,7 +130,7 @@ def _final(obs: NDArray[np.float32], step: dict[str, NDArray[Any]], done: NDArra
     """``final_obs`` / ``final_info`` of the envs that ended this step (SAME_STEP)."""
     final_obs = np.full(done.size, None, dtype=object)
     ids = np.flatnonzero(done)
-    for i, row in zip(ids.tolist(), obs[ids]):  # rows of one copy: each env's own memory, one allocation
+    for i, row in zip(ids.tolist(), obs[ids]):  # disjoint rows of one copy (one allocation, not one per env)
         final_obs[i] = row
     return {"final_obs": final_obs, "_final_obs": done.copy(), "final_info": _with_masks(step, done),
             "_final_info": done.copy()}  # fmt: skip
@@ -350,8 +350,8 @@ class HalfCarRoadVectorEnv(VectorEnv):
             raise RuntimeError("call reset() before step()")
         obs, out, vec = batch.step(np.ascontiguousarray(a))
         flags = out[_TRUNCATED : _TERMINATED + 1] > 0.0  # both flags in one comparison (adjacent rows)
-        # out is fresh every step: its reward row can be handed out as it is
-        return self._autoreset(obs, out[_REWARD], flags[1], flags[0], self._step_infos(out, vec),
+        # rewards a copy, not a view of out's row: a caller keeping them would keep all of out
+        return self._autoreset(obs, out[_REWARD].copy(), flags[1], flags[0], self._step_infos(out, vec),
                                ended=bool(np.count_nonzero(flags)))  # fmt: skip
 
     def _autoreset(self, obs: NDArray[np.float32], rewards: NDArray[np.float64], terminated: NDArray[np.bool_],

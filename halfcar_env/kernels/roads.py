@@ -293,7 +293,7 @@ def _tile_block(ys, ss, node, th, flat, scale, out, c, b, k0, k1):  # pragma: no
     for k in range(k0, k1):
         j = node[k]
         flat_k = flat[k]
-        c8 = _factors(th, k)  # scalars, loaded before the loop (LLVM cannot rule out aliasing)
+        c8 = _factors(th, k)  # scalars, formed once before the 16-lane loop
         for i in range(LANES):
             y, s = _hermite(ys[j, i], ys[j + 1, i], ss[j, i], ss[j + 1, i], c8)
             out[b, k, c, i] = y
