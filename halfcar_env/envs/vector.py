@@ -35,7 +35,6 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import ArrayLike, NDArray
 
-from ..kernels import layout as L
 from ..kernels.bank import RoadBank
 from ..params import DEFAULT_DESIGN, design_from_unit
 from ..road import DEFAULT_BAND, Road, SpeedProfile
@@ -56,13 +55,24 @@ from .config import (
 from .episode import draw_episode, start_lanes
 from .observations import OBS_BOUND
 from .rewards import REWARD_INFO_KEYS, design_reward
-from .single import as_action
+from .single import (  # the layout's named outputs as the single env binds them
+    _COST,
+    _DAMPING,
+    _FORCE,
+    _HITS,
+    _LIFTS,
+    _POWER,
+    _REWARD,
+    _RV,
+    _STATE,
+    _T,
+    _TERMINATED,
+    _TERMS,
+    _TRUNCATED,
+    as_action,
+)
 
-# the layout's named outputs, bound once (module globals are cheaper than L.X lookups per step)
-_REWARD, _TERMS, _POWER, _COST, _T = L.OUT_REWARD, L.OUT_REWARD_TERMS, L.OUT_MEAN_POWER, L.OUT_COST, L.OUT_T
-_HITS, _LIFTS, _TRUNCATED, _TERMINATED = L.OUT_EPISODE_HITS, L.OUT_EPISODE_LIFTOFFS, L.OUT_TRUNCATED, L.OUT_TERMINATED
 assert _LIFTS == _HITS + 1 and _TERMINATED == _TRUNCATED + 1, "the step reads these rows in pairs"
-_RV, _STATE, _FORCE, _DAMPING = L.VEC["reward_vector"], L.VEC["state"], L.VEC["force"], L.VEC["damping"]
 
 AUTORESET_MODES: Final[dict[str, AutoresetMode]] = {
     "same_step": AutoresetMode.SAME_STEP, "next_step": AutoresetMode.NEXT_STEP,
@@ -352,14 +362,14 @@ class HalfCarRoadVectorEnv(VectorEnv):
         flags = out[_TRUNCATED : _TERMINATED + 1] > 0.0  # both flags in one comparison (adjacent rows)
         # rewards a copy, not a view of out's row: a caller keeping them would keep all of out
         return self._autoreset(obs, out[_REWARD].copy(), flags[1], flags[0], self._step_infos(out, vec),
-                               ended=bool(np.count_nonzero(flags)))  # fmt: skip
+                               bool(np.count_nonzero(flags)))  # fmt: skip
 
     def _autoreset(self, obs: NDArray[np.float32], rewards: NDArray[np.float64], terminated: NDArray[np.bool_],
-                   truncated: NDArray[np.bool_], step: dict[str, NDArray[Any]], ended: bool = True
+                   truncated: NDArray[np.bool_], step: dict[str, NDArray[Any]], ended: bool
                    ) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_],
                               dict[str, Any]]:  # fmt: skip
         """Gymnasium's SyncVectorEnv autoreset semantics, key for key, over one batched step
-        (``ended`` False: no sub-env ended this step, known without forming the mask)."""
+        (``ended``: whether any sub-env terminated or truncated this step)."""
         n = self.num_envs
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             ids = np.flatnonzero(self._pending)  # ended last step: reset now, action ignored
@@ -373,9 +383,9 @@ class HalfCarRoadVectorEnv(VectorEnv):
                 infos = _for_everyone(step, n)
             self._pending = terminated | truncated
             return obs, rewards, terminated, truncated, infos
-        done = terminated | truncated if ended else None
-        if done is None or not done.any():
+        if not ended:
             return obs, rewards, terminated, truncated, _for_everyone(step, n)
+        done = terminated | truncated
         ids = np.flatnonzero(done)
         final = _final(obs, step, done)
         obs[ids], reset = self._reset_lanes(ids, {})
@@ -425,7 +435,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
         truncated = np.zeros(n, dtype=bool)
         step = {"design": designs, "objectives": f, "normalised_objectives": norm, "reward_vector": -f,
                 "t": np.zeros(n), "road_seed": self.road_seeds.copy()}  # fmt: skip
-        return self._autoreset(final, rewards, terminated, truncated, step)
+        return self._autoreset(final, rewards, terminated, truncated, step, True)  # a design episode is one step
 
     def _design_objectives(self, designs: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """(f, f of DEFAULT_DESIGN) per env: one evaluate_designs call per distinct (road, speed)."""
