@@ -37,13 +37,22 @@ def make_batch(n: int = 1, road: hc.Road | None = None, **kwargs) -> tuple[L.Lan
 
 
 class Outs:
-    """Stacked step outputs of LaneBatch.step: (steps, N_OUT, n) scalars, (steps, n, N_VEC) vectors."""
+    """Stacked step outputs of LaneBatch.step: (steps, n) rewards, (steps, N_FLAG, n) flags,
+    (steps, N_COUNT, n) counts, (steps, N_OUT, n) scalars, (steps, n, N_VEC) vectors."""
 
-    def __init__(self, out: np.ndarray, vec: np.ndarray) -> None:
-        self.out, self.vec = out, vec
+    def __init__(self, steps: list[L.StepResult]) -> None:
+        self.reward, self.flags, self.counts, self.out, self.vec = (
+            np.array([getattr(r, f) for r in steps]) for f in ("reward", "flags", "counts", "out", "vec"))
+        self.ended = np.array([r.ended for r in steps])
 
     def lane(self, name: str, lane: int = 0) -> np.ndarray:
-        """(steps,) for an OUT row, (steps, k) for a VEC column group."""
+        """(steps,) for the reward, a flag, a count or an OUT row; (steps, k) for a VEC column group."""
+        if name == "reward":
+            return self.reward[:, lane]
+        if name in C.FLAG_NAMES:
+            return self.flags[:, C.FLAG_NAMES.index(name), lane]
+        if name in C.COUNT_NAMES:
+            return self.counts[:, C.COUNT_NAMES.index(name), lane]
         if name in C.OUT:
             return self.out[:, C.OUT[name], lane]
         return self.vec[:, lane, C.VEC[name]]
@@ -51,13 +60,8 @@ class Outs:
 
 def rollout(b: L.LaneBatch, actions: np.ndarray) -> tuple[np.ndarray, Outs]:
     """Obs (steps, n, obs) and outputs under actions (steps, n, 2)."""
-    obs, outs, vecs = [], [], []
-    for a in actions:
-        o, out, vec = b.step(np.ascontiguousarray(a, dtype=np.float64))
-        obs.append(o)
-        outs.append(out.copy())
-        vecs.append(vec)
-    return np.array(obs), Outs(np.array(outs), np.array(vecs))
+    steps = [b.step(np.ascontiguousarray(a, dtype=np.float64)) for a in actions]
+    return np.array([r.obs for r in steps]), Outs(steps)
 
 
 def road_table(b: L.LaneBatch, lane: int = 0) -> np.ndarray:
@@ -195,13 +199,13 @@ def test_semi_active_clips_and_delay_holds_passive_damping() -> None:
 def test_reward_terms_match_reference_function() -> None:
     b, cfg = make_batch(2, reward_weights={"seat_acc": 2.0, "effort": 0.3})
     _, outs = rollout(b, np.random.default_rng(1).uniform(-1, 1, (6, 2, 2)))
-    for out, vec in zip(outs.out, outs.vec):  # lag 0: the force, so the effort, is constant
+    for reward, out, vec in zip(outs.reward, outs.out, outs.vec):  # lag 0: the force, so the effort, is constant
         eff = 0.5 * (vec[:, C.VEC["force"]] ** 2).sum(axis=1)
         means = out[C.OUT_MEAN_ACC2], out[C.OUT_MEAN_TIRE_FRONT2], out[C.OUT_MEAN_TIRE_REAR2]
         terms = reward_terms(*means, eff, cfg.reward_weights, cfg.max_force)
         r = C.OUT_REWARD_TERMS
         np.testing.assert_allclose(out[r:r + 4].T, terms, rtol=1e-12)
-        np.testing.assert_allclose(out[C.OUT_REWARD], terms.sum(axis=1), rtol=1e-12)
+        np.testing.assert_allclose(reward, terms.sum(axis=1), rtol=1e-12)
         np.testing.assert_array_equal(vec[:, C.VEC["reward_vector"]], -np.stack(means, axis=1))
 
 
@@ -231,7 +235,8 @@ def test_terminate_flag_only_when_enabled() -> None:
     for term in (False, True):
         b, _ = make_batch(1, max_force=3.0e4, travel_limit=0.004, terminate_on_limit=term)
         _, outs = rollout(b, np.full((4, 1, 2), -1.0))
-        assert (outs.lane("terminated")[:] > 0).any() == term
+        assert outs.lane("terminated").any() == term
+        np.testing.assert_array_equal(outs.ended, (outs.flags.any(axis=1)).sum(axis=1))
 
 
 def test_truncation_and_time() -> None:
@@ -324,24 +329,29 @@ def test_lanes_are_independent_and_builds_bit_identical(actuator: str) -> None:
     for build in ("serial", "parallel"):
         b = batch(n, list(range(n)))
         fn = interval.interval_serial if build == "serial" else interval.interval_parallel
-        obs_all, out_all, vec_all = [], [], []
+        steps = []
         for a in acts:
-            obs = np.empty((n, b.obs_dim), np.float32)
+            obs, reward = np.empty((n, b.obs_dim), np.float32), np.empty(n)
+            flags, counts = np.empty((C.N_FLAG, n), bool), np.empty((C.N_COUNT, n), np.int64)
             out, vec = np.empty((C.N_OUT, n)), np.empty((n, C.N_VEC))
-            assert fn(b.blocks, b.consts, b.shared, b.own, b.lanes, b.vdt, b.ptab, a, b.queue, b.head, obs, out, vec) == -1
+            bad, ended = fn(b.blocks, b.consts, b.shared, b.own, b.lanes, b.vdt, b.ptab, a, b.queue, b.head, obs,
+                            reward, flags, counts, out, vec)  # fmt: skip
+            assert bad == -1
             b.head += 1
-            obs_all.append(obs)
-            out_all.append(out)
-            vec_all.append(vec)
-        results[build] = (np.array(obs_all), np.array(out_all), np.array(vec_all))
-    for j in range(3):
-        np.testing.assert_array_equal(results["serial"][j], results["parallel"][j])
+            steps.append(L.StepResult(obs, reward, flags, counts, out, vec, ended))
+        results[build] = (np.array([r.obs for r in steps]), Outs(steps))
+    fields = ("reward", "flags", "counts", "out", "vec", "ended")
+    np.testing.assert_array_equal(results["serial"][0], results["parallel"][0])
+    for f in fields:
+        np.testing.assert_array_equal(getattr(results["serial"][1], f), getattr(results["parallel"][1], f))
     for lane in (0, 17, 69):
         b1 = batch(1, [lane])
         obs1, outs1 = rollout(b1, acts[:, lane : lane + 1])
         np.testing.assert_array_equal(obs1[:, 0], results["serial"][0][:, lane])
-        np.testing.assert_array_equal(outs1.out[:, :, 0], results["serial"][1][:, :, lane])
-        np.testing.assert_array_equal(outs1.vec[:, 0], results["serial"][2][:, lane])
+        ser = results["serial"][1]
+        for f in ("reward", "flags", "counts", "out"):
+            np.testing.assert_array_equal(getattr(outs1, f)[..., 0], getattr(ser, f)[..., lane])
+        np.testing.assert_array_equal(outs1.vec[:, 0], ser.vec[:, lane])
 
 
 def test_batch_chooses_builds_adaptively() -> None:

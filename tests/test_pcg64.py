@@ -42,3 +42,15 @@ def test_seed_words_as_seedsequence_splits_an_int() -> None:
     assert counts.tolist() == [1, 1, 2]
     assert words[2, :2].tolist() == [7, 1]
     assert seed_words([])[0].shape == (0, 1)
+
+
+@pytest.mark.parametrize("limit", [2**32, 2**64])
+def test_plain_int_seeds_split_as_the_general_loop(limit: int) -> None:
+    """A list of plain ints below 2**64 is split at once; it gives what the per-seed loop gives."""
+    seeds = [s for s in SEEDS if s < limit]
+    fast = seed_words(seeds)
+    slow = seed_words([np.uint64(s) for s in seeds])  # numpy integers: the per-seed loop
+    assert fast[0].shape == (len(seeds), 1 if limit == 2**32 else 2)
+    for a, b in zip(fast, slow):
+        assert a.dtype == b.dtype
+        np.testing.assert_array_equal(a, b)

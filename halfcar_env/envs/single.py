@@ -8,7 +8,7 @@ envs/config.py's, shared with the native vector env, so both run the same code p
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Any
+from typing import Any, Final
 
 import gymnasium as gym
 import numpy as np
@@ -34,16 +34,15 @@ from .config import (
 )
 from .episode import draw_episode, start_lanes
 from .observations import OBS_BOUND, observation_layout, sensor_table
-from .rewards import design_reward
+from .rewards import REWARD_INFO_KEYS, design_reward
 
-__all__ = ["HalfCarRoadEnv", "as_action", "step_info"]
+__all__ = ["STEP_INFO_KEYS", "HalfCarRoadEnv", "as_action", "step_info"]
 
 
 _OPTIONS = frozenset(env_options())
 # the layout's named outputs, bound once (module globals are cheaper than L.X lookups per step)
-_REWARD, _TERMINATED, _TRUNCATED, _TERMS = L.OUT_REWARD, L.OUT_TERMINATED, L.OUT_TRUNCATED, L.OUT_REWARD_TERMS
-_HITS, _LIFTS, _POWER, _T = L.OUT_EPISODE_HITS, L.OUT_EPISODE_LIFTOFFS, L.OUT_MEAN_POWER, L.OUT_T
-_COST = L.OUT_COST
+_TERMINATED, _TRUNCATED, _HITS, _LIFTS = L.FLAG_TERMINATED, L.FLAG_TRUNCATED, L.COUNT_HITS, L.COUNT_LIFTOFFS
+_TERMS, _POWER, _T, _COST = L.OUT_REWARD_TERMS, L.OUT_MEAN_POWER, L.OUT_T, L.OUT_COST
 _LANE0 = np.zeros(1, dtype=np.int64)
 _RV, _STATE, _FORCE, _DAMPING = L.VEC["reward_vector"], L.VEC["state"], L.VEC["force"], L.VEC["damping"]
 
@@ -289,18 +288,19 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
             return self._design_step(a)
         if self._batch is None or (self._road is None and self._road_spec is None):  # not self.road: that
             raise RuntimeError("call reset() before step()")  # would synthesise a Road the step does not need
-        obs_n, out, vec = self._batch.step(a.reshape(1, 2))
-        v = out[:, 0].tolist()
-        obs = obs_n[0]
+        res = self._batch.step(a.reshape(1, 2))
+        v = res.out[:, 0].tolist()
+        obs = res.obs[0]
         self._last_obs = obs
-        info = step_info(v, vec[0])
+        flags = res.flags[:, 0].tolist()
+        info = step_info(v, res.vec[0], res.counts[:, 0].tolist())
         info["road_seed"] = self._road_seed_info
         speed = self.speed
         if type(speed) is float:
             info["speed"], info["x"] = speed, speed * v[_T]
         else:
             info["speed"], info["x"] = wheel_motion(speed, v[_T])
-        return obs, v[_REWARD], v[_TERMINATED] > 0.0, v[_TRUNCATED] > 0.0, info
+        return obs, res.reward.item(), flags[_TERMINATED], flags[_TRUNCATED], info
 
     def _design_step(self, a: NDArray[np.float64]) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         if not np.isfinite(a).all():
@@ -379,24 +379,21 @@ HalfCarRoadEnv.__doc__ = (HalfCarRoadEnv.__doc__ or "").replace("<<SENSOR_TABLE>
     "<<ARGUMENTS_TABLE>>", _indent(arguments_table()))
 
 
-def step_info(v: list[float], w: NDArray[np.float64]) -> dict[str, Any]:
+#: The keys of a control step's info, in :func:`step_info`'s order (the single env then adds
+#: road_seed, speed and x).
+STEP_INFO_KEYS: Final[tuple[str, ...]] = (
+    *REWARD_INFO_KEYS, "reward_vector", "state", "travel_limit_hits", "tire_liftoffs", "actuator_force",
+    "actuator_power", "damping", "t", "cost",
+)  # fmt: skip
+
+
+def step_info(v: list[float], w: NDArray[np.float64], counts: list[int]) -> dict[str, Any]:
     """The control-step info of one env from its kernel outputs (``v``: out[:, i] as a list,
-    ``w``: its fresh vec row, so slices of it are this step's own). The native vector env
-    builds the same keys as arrays; a test holds both to SyncVectorEnv's batching."""
-    r = _TERMS
-    return {
-        "reward_seat_acc": v[r], "reward_tire_front": v[r + 1], "reward_tire_rear": v[r + 2],
-        "reward_effort": v[r + 3],
-        "reward_vector": w[_RV],
-        "state": w[_STATE],
-        "travel_limit_hits": int(v[_HITS]),
-        "tire_liftoffs": int(v[_LIFTS]),
-        "actuator_force": w[_FORCE],
-        "actuator_power": v[_POWER],
-        "damping": w[_DAMPING],
-        "t": v[_T],
-        "cost": v[_COST],
-    }
+    ``w``: its fresh vec row, so slices of it are this step's own; ``counts``: counts[:, i]).
+    The native vector env builds the same keys as arrays; a test holds both to
+    SyncVectorEnv's batching."""
+    return dict(zip(STEP_INFO_KEYS, (*v[_TERMS : _TERMS + len(REWARD_INFO_KEYS)], w[_RV], w[_STATE], counts[_HITS],
+                                     counts[_LIFTS], w[_FORCE], v[_POWER], w[_DAMPING], v[_T], v[_COST])))  # fmt: skip
 
 
 def as_action(action: ArrayLike, shape: tuple[int, ...]) -> NDArray[np.float64]:

@@ -35,6 +35,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import ArrayLike, NDArray
 
+from ..kernels.backend import StepResult
 from ..kernels.bank import RoadBank
 from ..params import DEFAULT_DESIGN, design_from_unit
 from ..road import DEFAULT_BAND, Road, SpeedProfile
@@ -62,17 +63,19 @@ from .single import (  # the layout's named outputs as the single env binds them
     _HITS,
     _LIFTS,
     _POWER,
-    _REWARD,
     _RV,
     _STATE,
     _T,
     _TERMINATED,
     _TERMS,
     _TRUNCATED,
+    STEP_INFO_KEYS,
     as_action,
 )
 
-assert _LIFTS == _HITS + 1 and _TERMINATED == _TRUNCATED + 1, "the step reads these rows in pairs"
+#: A control step's info keys (the single env's), and each followed by its mask (SyncVectorEnv's order).
+_STEP_KEYS: Final[tuple[str, ...]] = (*STEP_INFO_KEYS, "road_seed", "speed", "x")
+_STEP_KEYS_AND_MASKS: Final[tuple[str, ...]] = tuple(k for key in _STEP_KEYS for k in (key, "_" + key))
 
 AUTORESET_MODES: Final[dict[str, AutoresetMode]] = {
     "same_step": AutoresetMode.SAME_STEP, "next_step": AutoresetMode.NEXT_STEP,
@@ -208,6 +211,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
         self.speeds = np.full(n, cfg.speed)
         self._checked: set[tuple[Any, Any]] = {(DEFAULT_BAND, cfg.speed)}
         self._pending = np.zeros(n, dtype=bool)  # NEXT_STEP: reset at the next step
+        self._pending_any = False  # whether _pending holds a True (kept beside it: a step without resets reads it)
         self._ones = np.ones(n, dtype=bool)
         self._ref: dict[tuple[int, float], NDArray[np.float64]] = {}
 
@@ -238,6 +242,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
         ids = np.arange(n)
         obs, info = self._reset_lanes(ids, opts)
         self._pending[:] = False
+        self._pending_any = False
         return obs, _for_everyone(info, n)
 
     def _reset_lanes(self, ids: NDArray[np.int64], opts: dict[str, Any]
@@ -358,11 +363,17 @@ class HalfCarRoadVectorEnv(VectorEnv):
         assert batch is not None
         if not batch.loaded:
             raise RuntimeError("call reset() before step()")
-        obs, out, vec = batch.step(np.ascontiguousarray(a))
-        flags = out[_TRUNCATED : _TERMINATED + 1] > 0.0  # both flags in one comparison (adjacent rows)
-        # rewards a copy, not a view of out's row: a caller keeping them would keep all of out
-        return self._autoreset(obs, out[_REWARD].copy(), flags[1], flags[0], self._step_infos(out, vec),
-                               bool(np.count_nonzero(flags)))  # fmt: skip
+        res = batch.step(np.ascontiguousarray(a))
+        values = self._step_values(res)
+        terminated, truncated = res.flags[_TERMINATED], res.flags[_TRUNCATED]
+        if not res.ended and not self._pending_any:  # no sub-env resets: every one reports every key
+            masks = np.empty((len(_STEP_KEYS), self.num_envs), dtype=bool)  # a row (its own array) per key
+            masks.fill(True)  # measured: cheaper than np.ones
+            items: list[NDArray[Any]] = [masks[0]] * len(_STEP_KEYS_AND_MASKS)
+            items[0::2], items[1::2] = values, masks  # key, mask, key, ...
+            return res.obs, res.reward, terminated, truncated, dict(zip(_STEP_KEYS_AND_MASKS, items))
+        return self._autoreset(res.obs, res.reward, terminated, truncated, dict(zip(_STEP_KEYS, values)),
+                               res.ended > 0)  # fmt: skip
 
     def _autoreset(self, obs: NDArray[np.float32], rewards: NDArray[np.float64], terminated: NDArray[np.bool_],
                    truncated: NDArray[np.bool_], step: dict[str, NDArray[Any]], ended: bool
@@ -382,6 +393,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
             else:
                 infos = _for_everyone(step, n)
             self._pending = terminated | truncated
+            self._pending_any = bool(self._pending.any())
             return obs, rewards, terminated, truncated, infos
         if not ended:
             return obs, rewards, terminated, truncated, _for_everyone(step, n)
@@ -391,18 +403,15 @@ class HalfCarRoadVectorEnv(VectorEnv):
         obs[ids], reset = self._reset_lanes(ids, {})
         return obs, rewards, terminated, truncated, {**_merged(step, reset, ids, n), **final}
 
-    def _step_infos(self, out: NDArray[np.float64], vec: NDArray[np.float64]) -> dict[str, NDArray[Any]]:
-        """The single env's step info keys as arrays over envs (out and vec are fresh every step,
-        so their rows and column slices can be handed out)."""
-        infos = dict(zip(REWARD_INFO_KEYS, out[_TERMS : _TERMS + len(REWARD_INFO_KEYS)]))
-        counts = out[_HITS : _LIFTS + 1].astype(np.int64)  # episode hits and lift-offs: one conversion
+    def _step_values(self, res: StepResult) -> tuple[NDArray[Any], ...]:
+        """The values of the single env's step info keys (_STEP_KEYS) as arrays over envs: rows
+        and column slices of the step's fresh arrays, which can be handed out as they are."""
+        out, vec = res.out, res.vec
         t = out[_T]
         speed, x = self._wheel_motion(t)
-        infos.update(reward_vector=vec[:, _RV], state=vec[:, _STATE], travel_limit_hits=counts[0],
-                     tire_liftoffs=counts[1], actuator_force=vec[:, _FORCE], actuator_power=out[_POWER],
-                     damping=vec[:, _DAMPING], t=t, cost=out[_COST], road_seed=self.road_seeds.copy(), speed=speed,
-                     x=x)  # fmt: skip
-        return infos
+        return (*out[_TERMS : _TERMS + len(REWARD_INFO_KEYS)], vec[:, _RV], vec[:, _STATE], res.counts[_HITS],
+                res.counts[_LIFTS], vec[:, _FORCE], out[_POWER], vec[:, _DAMPING], t, out[_COST],
+                self.road_seeds.copy(), speed, x)  # fmt: skip
 
     def _wheel_motion(self, t: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """(speed, front-wheel position) of every sub-env at its time t."""
@@ -423,6 +432,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
         if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._pending.all():
             # the step after a one-step design episode only resets (action ignored)
             self._pending[:] = False
+            self._pending_any = False
             obs, reset = self._reset_lanes(np.arange(n), {})
             zeros = np.zeros(n, dtype=bool)
             return obs, np.zeros(n), zeros, zeros.copy(), _for_everyone(reset, n)

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from typing import Any, Final, Protocol
+from typing import Any, Final, NamedTuple, Protocol
 
 import numba as nb
 import numpy as np
@@ -37,7 +37,20 @@ from ..util.memory import check_memory
 from .bank import RoadBank
 from .constants import ControlSettings, kernel_constants, lane_physics
 from .interval import gather_states, interval_parallel, interval_serial, reset_lanes, set_coefficients, set_physics
-from .layout import CONTROL_ROWS, LANE_K, LANE_NLEN, LANE_ROAD, LANES, N_LANE_INTS, N_OUT, N_PHYS, N_STATE, N_VEC
+from .layout import (
+    CONTROL_ROWS,
+    LANE_K,
+    LANE_NLEN,
+    LANE_ROAD,
+    LANES,
+    N_COUNT,
+    N_FLAG,
+    N_LANE_INTS,
+    N_OUT,
+    N_PHYS,
+    N_STATE,
+    N_VEC,
+)
 from .newmark import lane_coefficients, newmark_constants
 from .prefetch import RoadPrefetch
 from .roads import road_layout, sample_iso_roads, sampling_plan
@@ -49,10 +62,17 @@ __all__ = ["ROAD_PRECISIONS", "LaneBatch", "StepResult", "equilibrium", "passive
 ROAD_PRECISIONS: Final[dict[str, type[np.floating[Any]]]] = {"float32": np.float32, "float64": np.float64}
 
 
-#: What one control step of a :class:`LaneBatch` returns, fresh arrays: ``(obs (n, obs_dim)
-#: float32, out (layout.N_OUT, n) with rows named by layout.OUT_*, vec (n, layout.N_VEC)
-#: with columns named by layout.VEC)``. A plain tuple: a NamedTuple cost 0.4 us a step.
-StepResult = tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.float64]]
+class StepResult(NamedTuple):
+    """What one control step of a :class:`LaneBatch` returns: fresh arrays, each in the
+    dtype the envs hand out (the kernel writes them so; nothing is converted after it)."""
+
+    obs: NDArray[np.float32]  # (n, obs_dim)
+    reward: NDArray[np.float64]  # (n,)
+    flags: NDArray[np.bool_]  # (layout.N_FLAG, n), rows layout.FLAG_*: truncated, terminated
+    counts: NDArray[np.int64]  # (layout.N_COUNT, n), rows layout.COUNT_*: the episode's hits and lift-offs
+    out: NDArray[np.float64]  # (layout.N_OUT, n), rows layout.OUT_*
+    vec: NDArray[np.float64]  # (n, layout.N_VEC), columns layout.VEC
+    ended: int  # how many lanes are truncated or terminated
 
 
 # ------------------------------------------------------------------ the container
@@ -86,7 +106,7 @@ class LaneBatch:
         batch = LaneBatch(n, settings)                     # e.g. an EnvConfig
         batch.load_road(lane_ids, road, speed, dt, wheelbase)   # per lane, or shared
         obs = batch.reset(lane_ids, S0)                    # S0: equilibrium states
-        obs, out, vec = batch.step(actions)                # (n, 2) in [-1, 1]
+        res = batch.step(actions)                          # (n, 2) in [-1, 1]: a StepResult
     """
 
     #: Above this many lanes the prange build runs (thread wake-up ~10 us).
@@ -335,12 +355,13 @@ class LaneBatch:
         # rows padded by 8 lanes: a row stride that is a multiple of 4 kB maps every
         # scalar of a lane to the same L1 set (measured: +60 ns a lane)
         out = np.empty((N_OUT, n + 8))[:, :n]
-        vec = np.empty((n, N_VEC))
+        reward, vec = np.empty(n), np.empty((n, N_VEC))
+        flags, counts = np.empty((N_FLAG, n), dtype=np.bool_), np.empty((N_COUNT, n), dtype=np.int64)
         use_par = self._choose()
         fn = interval_parallel if use_par else interval_serial
         t0 = time.perf_counter()
-        bad = fn(self.blocks, self.consts, self.shared, self.own, self.lanes, self.vdt, self.ptab, actions,
-                 self.queue, self.head, obs, out, vec)  # fmt: skip
+        bad, ended = fn(self.blocks, self.consts, self.shared, self.own, self.lanes, self.vdt, self.ptab, actions,
+                        self.queue, self.head, obs, reward, flags, counts, out, vec)  # fmt: skip
         if bad >= 0:
             raise ValueError(f"action of env {bad} is not finite: {actions[bad]!r}; actions must be finite numbers in [-1, 1]")
         if self._cost is not None:
@@ -358,7 +379,7 @@ class LaneBatch:
             self._obs_ring[:, self.head % depth] = obs
             obs = self._obs_ring[:, (self.head + 1) % depth].copy()
         self.head += 1
-        return obs, out, vec
+        return StepResult(obs, reward, flags, counts, out, vec, ended)
 
     def _choose(self) -> bool:
         """Parallel or serial build for this call (both give bit-identical results).

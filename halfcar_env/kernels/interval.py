@@ -13,9 +13,12 @@ gather the road inputs, actuate (kernels/actuators.py: lag, semi-active Woodbury
 update), integrate, accumulate. Per interval the driver accumulates the means of
 seat acceleration^2 and front/rear tire deflection^2 (the signals of eqs. 22-24),
 actuator power and effort, and counts suspension-travel-limit hits and tire
-lift-offs (static + dynamic tire force < 0); then it writes the reward terms, the
-named outputs of :mod:`halfcar_env.kernels.layout` and the observation
-(kernels/sensors.py) in the same compiled call.
+lift-offs (static + dynamic tire force < 0); then it writes the reward, the episode
+flags and counters, the other named outputs of :mod:`halfcar_env.kernels.layout` and
+the observation (kernels/sensors.py) in the same compiled call, each in the dtype the
+envs hand out, and returns how many lanes ended: the envs' Python reads no row of it
+to learn whether anything ended, and converts nothing (measured: ~10 us a step at
+1024 lanes, where every such read misses the caches the kernel has just swept).
 
 Road inputs come from float32 tables (see backend.py for the storage and its memory).
 
@@ -68,6 +71,10 @@ from .layout import (
     C_SEMI,
     C_TERM,
     C_VEH,
+    COUNT_HITS,
+    COUNT_LIFTOFFS,
+    FLAG_TERMINATED,
+    FLAG_TRUNCATED,
     LANE_K,
     LANE_NLEN,
     LANE_ROAD,
@@ -80,19 +87,14 @@ from .layout import (
     N_VEH,
     NL_ON,
     OUT_COST,
-    OUT_EPISODE_HITS,
-    OUT_EPISODE_LIFTOFFS,
     OUT_HITS,
     OUT_LIFTOFFS,
     OUT_MEAN_ACC2,
     OUT_MEAN_POWER,
     OUT_MEAN_TIRE_FRONT2,
     OUT_MEAN_TIRE_REAR2,
-    OUT_REWARD,
     OUT_REWARD_TERMS,
     OUT_T,
-    OUT_TERMINATED,
-    OUT_TRUNCATED,
     PHYS_KT,
     PHYS_NL,
     ROW_ACC,
@@ -310,14 +312,17 @@ def _substep(B, d0, d1, s, semi, veh, nm, kt, nl, eta, lim):  # pragma: no cover
 
 
 @nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
-def _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, out, vec):  # pragma: no cover
-    """Interval means, rewards, counters, per-lane vectors and observations of a block."""
+def _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, reward, flags, counts, out,
+                   vec):  # pragma: no cover - compiled
+    """Interval means, rewards, flags, counters, per-lane vectors and observations of a
+    block; returns how many of its lanes ended (truncated or terminated)."""
     W = LANES
     n_sub = int(c[C_NSUB])
     inv = 1.0 / n_sub
     semi = c[C_SEMI] > 0.0
     a, b = c[C_VEH + 7], c[C_VEH + 8]
     g_acc, g_f, g_r, g_u = c[C_REWARD], c[C_REWARD + 1], c[C_REWARD + 2], c[C_REWARD + 3]
+    ended = 0
     for d in range(nv):
         i = lo + d
         k = lanes[i, LANE_K] + n_sub
@@ -330,22 +335,27 @@ def _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, out, v
         m_eff = B[A + ACC_EFFORT * W] * inv
         hits = B[A + ACC_HITS * W]
         lifts = B[A + ACC_LIFTOFFS * W]
-        B[ROW_EPISODE * W + d] += hits
-        B[(ROW_EPISODE + 1) * W + d] += lifts
+        episode_hits = B[ROW_EPISODE * W + d] + hits
+        episode_lifts = B[(ROW_EPISODE + 1) * W + d] + lifts
+        B[ROW_EPISODE * W + d] = episode_hits
+        B[(ROW_EPISODE + 1) * W + d] = episode_lifts
         r_acc, r_f, r_r, r_u = -g_acc * m_acc2, -g_f * m_ef2, -g_r * m_er2, -g_u * m_eff
+        reward[i] = r_acc + r_f + r_r + r_u
+        truncated = k + n_sub > n_len - 1
+        terminated = c[C_TERM] > 0.0 and hits + lifts > 0.0
+        flags[FLAG_TRUNCATED, i] = truncated
+        flags[FLAG_TERMINATED, i] = terminated
+        ended += 1 if (truncated or terminated) else 0
+        counts[COUNT_HITS, i] = int(episode_hits)  # whole numbers held as float64 in B
+        counts[COUNT_LIFTOFFS, i] = int(episode_lifts)
         # out is (N_OUT, n): each scalar one contiguous row for the vector env's infos
-        out[OUT_REWARD, i] = r_acc + r_f + r_r + r_u
         out[OUT_REWARD_TERMS, i], out[OUT_REWARD_TERMS + 1, i] = r_acc, r_f
         out[OUT_REWARD_TERMS + 2, i], out[OUT_REWARD_TERMS + 3, i] = r_r, r_u
         out[OUT_MEAN_ACC2, i], out[OUT_MEAN_TIRE_FRONT2, i], out[OUT_MEAN_TIRE_REAR2, i] = m_acc2, m_ef2, m_er2
         out[OUT_MEAN_POWER, i] = B[A + ACC_POWER * W] * inv
         out[OUT_HITS, i], out[OUT_LIFTOFFS, i] = hits, lifts
-        out[OUT_EPISODE_HITS, i] = B[ROW_EPISODE * W + d]
-        out[OUT_EPISODE_LIFTOFFS, i] = B[(ROW_EPISODE + 1) * W + d]
         out[OUT_COST, i] = (hits + lifts) * c[C_DT]
         out[OUT_T, i] = k * c[C_DT]
-        out[OUT_TRUNCATED, i] = 1.0 if k + n_sub > n_len - 1 else 0.0
-        out[OUT_TERMINATED, i] = 1.0 if (c[C_TERM] > 0.0 and hits + lifts > 0.0) else 0.0
         # vec is (n, N_VEC): the per-lane vectors, contiguous per lane
         vec[i, VEC_REWARD_VECTOR], vec[i, VEC_REWARD_VECTOR + 1], vec[i, VEC_REWARD_VECTOR + 2] = -m_acc2, -m_ef2, -m_er2
         if semi:
@@ -359,6 +369,7 @@ def _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, out, v
         for j in range(10):
             vec[i, VEC_STATE + j] = B[(ROW_X + j) * W + d]
         observe(B, blk, d, c, shared, own, lanes[i, LANE_ROAD], k, n_len, vdt[i], ptab, obs, i)
+    return ended
 
 
 @nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
@@ -376,9 +387,10 @@ def _begin(B, blk, c, lanes, actions, queue, slot_w, slot_r):  # pragma: no cove
 
 
 @nb.njit(fastmath=CONTROL_FASTMATH)
-def _block(B, blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slot_r, obs, out, vec):  # pragma: no cover
+def _block(B, blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slot_r, obs, reward, flags, counts, out,
+           vec):  # pragma: no cover - compiled
     """One lane block through one control interval (the body of the prange): the lanes
-    step together with the constants of ``c``."""
+    step together with the constants of ``c``; how many of them ended."""
     nv, semi = _begin(B, blk, c, lanes, actions, queue, slot_w, slot_r)
     veh = _tuple10(c, C_VEH, 1)
     nm = (c[C_NM], c[C_NM + 1], c[C_NM + 2], c[C_NM + 3], c[C_NM + 4], c[C_NM + 5], c[C_NM + 6], c[C_NM + 7])
@@ -391,12 +403,12 @@ def _block(B, blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slo
     for s in range(int(c[C_NSUB])):
         _gather_road(B, blk, lo, nv, sh, ow, cap, lanes, s, sync, mode0, k0, last0)
         _substep(B, 0, nv, s, semi, veh, nm, kt, nl, eta, lim)
-    _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, out, vec)
+    return _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, reward, flags, counts, out, vec)
 
 
 @nb.njit(fastmath=CONTROL_FASTMATH)
-def _block_per_lane(B, blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slot_r, obs, out,
-                    vec):  # pragma: no cover - compiled
+def _block_per_lane(B, blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slot_r, obs, reward, flags,
+                    counts, out, vec):  # pragma: no cover - compiled
     """:func:`_block` with per-lane physics (``randomize``): each lane steps with its own
     constants (ROW_PHYS), one lane at a time. A separate function, so the shared-constant
     block above keeps its code (a branch between the two cost it ~5 %)."""
@@ -411,7 +423,7 @@ def _block_per_lane(B, blk, c, shared, own, lanes, vdt, ptab, actions, queue, sl
         for d in range(nv):
             veh, kt, nl = _lane_constants(B, d)
             _substep(B, d, d + 1, s, semi, veh, nm, kt, nl, eta, lim)
-    _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, out, vec)
+    return _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, reward, flags, counts, out, vec)
 
 
 @nb.njit(inline="always")
@@ -432,36 +444,46 @@ def _slots(actions, queue, head):  # pragma: no cover - compiled
 
 
 @cached_njit(parallel=True, nogil=True)  # nogil: road prefetching (prefetch.py) runs beside it
-def interval_parallel(Bs, c, shared, own, lanes, vdt, ptab, actions, queue, head, obs, out, vec):  # pragma: no cover
-    """Every lane block through one control interval (prange over blocks); -1 or a bad lane."""
+def interval_parallel(Bs, c, shared, own, lanes, vdt, ptab, actions, queue, head, obs, reward, flags, counts, out,
+                      vec):  # pragma: no cover - compiled
+    """Every lane block through one control interval (prange over blocks).
+
+    Returns (bad, ended): the first lane with a non-finite action (nothing stepped) or
+    -1, and how many lanes ended (truncated or terminated) this interval.
+    """
     bad, slot_w, slot_r = _slots(actions, queue, head)
     if bad >= 0:
-        return bad
+        return bad, 0
+    ended = 0
     if c[C_PER_LANE] > 0.0:
         for blk in nb.prange(Bs.shape[0]):
-            _block_per_lane(Bs[blk], blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slot_r, obs,
-                            out, vec)  # fmt: skip
+            ended += _block_per_lane(Bs[blk], blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slot_r,
+                                     obs, reward, flags, counts, out, vec)  # fmt: skip
     else:
         for blk in nb.prange(Bs.shape[0]):
-            _block(Bs[blk], blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slot_r, obs, out, vec)
-    return -1
+            ended += _block(Bs[blk], blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slot_r, obs,
+                            reward, flags, counts, out, vec)  # fmt: skip
+    return -1, ended
 
 
 @cached_njit(nogil=True)
-def interval_serial(Bs, c, shared, own, lanes, vdt, ptab, actions, queue, head, obs, out, vec):  # pragma: no cover
+def interval_serial(Bs, c, shared, own, lanes, vdt, ptab, actions, queue, head, obs, reward, flags, counts, out,
+                    vec):  # pragma: no cover - compiled
     """:func:`interval_parallel` on one thread (small batches; the same bits). A separate
     function, not a second build of one: Numba's cache index would not tell the two apart."""
     bad, slot_w, slot_r = _slots(actions, queue, head)
     if bad >= 0:
-        return bad
+        return bad, 0
     per_lane = c[C_PER_LANE] > 0.0
+    ended = 0
     for blk in range(Bs.shape[0]):
         if per_lane:
-            _block_per_lane(Bs[blk], blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slot_r, obs,
-                            out, vec)  # fmt: skip
+            ended += _block_per_lane(Bs[blk], blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slot_r,
+                                     obs, reward, flags, counts, out, vec)  # fmt: skip
         else:
-            _block(Bs[blk], blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slot_r, obs, out, vec)
-    return -1
+            ended += _block(Bs[blk], blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slot_r, obs,
+                            reward, flags, counts, out, vec)  # fmt: skip
+    return -1, ended
 
 
 @cached_njit()

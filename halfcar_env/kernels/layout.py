@@ -166,25 +166,43 @@ N_CONST: Final[int] = C_NL + N_NL
 OBS_BOUND: Final[float] = 1.0e3
 
 # ------------------------------------------------------------------ outputs of a control step
-#: Rows of the (N_OUT, n) float64 per-lane scalars returned by a control step.
+# A control step writes, per lane i: reward[i] (float64), flags[FLAG_*, i] (bool),
+# counts[COUNT_*, i] (int64), out[OUT_*, i] (float64) and vec[i, VEC_*] (float64), each
+# in the dtype the env hands out, so the env adapters pass rows on without converting
+# them (the vector env's infos are these rows).
+
+#: Rows of the (N_FLAG, n) bool episode flags of a control step (adjacent: one slice gives both).
+FLAG_NAMES: Final[tuple[str, ...]] = (
+    "truncated",  # fewer than n_sub road samples remain
+    "terminated",  # terminate_on_limit and a hit or lift-off this interval
+)
+N_FLAG: Final[int] = len(FLAG_NAMES)
+FLAG_TRUNCATED: Final[int] = FLAG_NAMES.index("truncated")
+FLAG_TERMINATED: Final[int] = FLAG_NAMES.index("terminated")
+
+#: Rows of the (N_COUNT, n) int64 episode counters of a control step.
+COUNT_NAMES: Final[tuple[str, ...]] = (
+    "episode_hits",  # travel-limit hits so far this episode (samples x suspensions)
+    "episode_liftoffs",  # tire lift-offs so far this episode (samples x tires)
+)
+N_COUNT: Final[int] = len(COUNT_NAMES)
+COUNT_HITS: Final[int] = COUNT_NAMES.index("episode_hits")
+COUNT_LIFTOFFS: Final[int] = COUNT_NAMES.index("episode_liftoffs")
+
+#: Rows of the (N_OUT, n) float64 per-lane scalars of a control step (the reward is its own (n,) array).
 OUT_NAMES: Final[tuple[str, ...]] = (
-    "reward",
     "reward_seat_acc", "reward_tire_front", "reward_tire_rear", "reward_effort",  # weighted terms
     "mean_acc2",  # [m^2/s^4] interval mean of the seat acceleration^2
     "mean_tire_front2", "mean_tire_rear2",  # [m^2]
     "mean_power",  # [W] mean mechanical power the actuators put into the car
     "hits",  # travel-limit hits in this interval (samples x suspensions)
     "liftoffs",  # tire lift-offs in this interval (samples x tires)
-    "episode_hits", "episode_liftoffs",
     "cost",  # [s] (hits + liftoffs) dt: time over the travel limit or off the road (Safety-Gymnasium cost)
     "t",  # [s] time at the end of the interval
-    "truncated",  # 1.0: fewer than n_sub road samples remain
-    "terminated",  # 1.0: terminate_on_limit and a hit or lift-off this interval
 )  # fmt: skip
 N_OUT: Final[int] = len(OUT_NAMES)
 #: name -> row of the per-lane scalars.
 OUT: Final[dict[str, int]] = {name: i for i, name in enumerate(OUT_NAMES)}
-OUT_REWARD: Final[int] = OUT_NAMES.index("reward")
 OUT_REWARD_TERMS: Final[int] = OUT_NAMES.index("reward_seat_acc")  # 4 rows, REWARD_TERMS order
 OUT_MEAN_ACC2: Final[int] = OUT_NAMES.index("mean_acc2")
 OUT_MEAN_TIRE_FRONT2: Final[int] = OUT_NAMES.index("mean_tire_front2")
@@ -192,12 +210,8 @@ OUT_MEAN_TIRE_REAR2: Final[int] = OUT_NAMES.index("mean_tire_rear2")
 OUT_MEAN_POWER: Final[int] = OUT_NAMES.index("mean_power")
 OUT_HITS: Final[int] = OUT_NAMES.index("hits")
 OUT_LIFTOFFS: Final[int] = OUT_NAMES.index("liftoffs")
-OUT_EPISODE_HITS: Final[int] = OUT_NAMES.index("episode_hits")
-OUT_EPISODE_LIFTOFFS: Final[int] = OUT_NAMES.index("episode_liftoffs")
 OUT_COST: Final[int] = OUT_NAMES.index("cost")
 OUT_T: Final[int] = OUT_NAMES.index("t")
-OUT_TRUNCATED: Final[int] = OUT_NAMES.index("truncated")
-OUT_TERMINATED: Final[int] = OUT_NAMES.index("terminated")
 
 #: Columns of the (n, N_VEC) float64 per-lane vectors of a control step: (name, width).
 VEC_FIELDS: Final[tuple[tuple[str, int], ...]] = (

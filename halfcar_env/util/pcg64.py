@@ -44,6 +44,19 @@ def seed_words(seeds: Sequence[int]) -> tuple[NDArray[np.uint64], NDArray[np.int
 
     ValueError for anything but an int >= 0.
     """
+    if all(type(seed) is int for seed in seeds):  # plain ints (a vector env's resets): split at once
+        try:
+            values = np.array(seeds, dtype=np.uint64)  # OverflowError for a negative int or one >= 2**64
+        except OverflowError:
+            pass  # the loop below says which seed is wrong, or splits the wide ones
+        else:
+            high = values >> 32
+            wide = bool(high.any())
+            words = np.empty((values.size, 2 if wide else 1), dtype=np.uint64)
+            words[:, 0] = values & 0xFFFFFFFF
+            if wide:
+                words[:, 1] = high
+            return words, np.where(high > 0, 2, 1).astype(np.int64)
     lists = []
     for seed in seeds:
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
