@@ -288,12 +288,12 @@ class HalfCarRoadEnv(gym.Env[np.ndarray, np.ndarray]):
             return self._design_step(a)
         if self._batch is None or (self._road is None and self._road_spec is None):  # not self.road: that
             raise RuntimeError("call reset() before step()")  # would synthesise a Road the step does not need
-        res = self._batch.step(a.reshape(1, 2))
+        res = self._batch.step(a.reshape(1, 2), fresh=False)  # the scalars are copied out here
         v = res.out[:, 0].tolist()
         obs = res.obs[0]
         self._last_obs = obs
-        flags = res.flags[:, 0].tolist()
-        info = step_info(v, res.vec[0], res.counts[:, 0].tolist())
+        flags = res.flags.ravel().tolist()  # one lane: (N, 1) rows -> their values (cheaper than [:, 0])
+        info = step_info(v, res.vec[0], res.counts.ravel().tolist())
         info["road_seed"] = self._road_seed_info
         speed = self.speed
         if type(speed) is float:
@@ -380,7 +380,7 @@ HalfCarRoadEnv.__doc__ = (HalfCarRoadEnv.__doc__ or "").replace("<<SENSOR_TABLE>
 
 
 #: The keys of a control step's info, in :func:`step_info`'s order (the single env then adds
-#: road_seed, speed and x).
+#: road_seed, speed and x; the vector env builds the same keys as arrays from this tuple).
 STEP_INFO_KEYS: Final[tuple[str, ...]] = (
     *REWARD_INFO_KEYS, "reward_vector", "state", "travel_limit_hits", "tire_liftoffs", "actuator_force",
     "actuator_power", "damping", "t", "cost",
@@ -389,11 +389,27 @@ STEP_INFO_KEYS: Final[tuple[str, ...]] = (
 
 def step_info(v: list[float], w: NDArray[np.float64], counts: list[int]) -> dict[str, Any]:
     """The control-step info of one env from its kernel outputs (``v``: out[:, i] as a list,
-    ``w``: its fresh vec row, so slices of it are this step's own; ``counts``: counts[:, i]).
-    The native vector env builds the same keys as arrays; a test holds both to
-    SyncVectorEnv's batching."""
-    return dict(zip(STEP_INFO_KEYS, (*v[_TERMS : _TERMS + len(REWARD_INFO_KEYS)], w[_RV], w[_STATE], counts[_HITS],
-                                     counts[_LIFTS], w[_FORCE], v[_POWER], w[_DAMPING], v[_T], v[_COST])))  # fmt: skip
+    ``w``: its fresh vec row, so slices of it are this step's own; ``counts``: counts[:, i]),
+    keyed as STEP_INFO_KEYS (checked at import). A literal dict: dict(zip(STEP_INFO_KEYS,
+    ...)) took 3.6 against 1.5 us (timeit). A test holds the vector env's infos to
+    SyncVectorEnv's batching of these."""
+    r = _TERMS
+    return {
+        "reward_seat_acc": v[r], "reward_tire_front": v[r + 1], "reward_tire_rear": v[r + 2],
+        "reward_effort": v[r + 3],
+        "reward_vector": w[_RV],
+        "state": w[_STATE],
+        "travel_limit_hits": counts[_HITS],
+        "tire_liftoffs": counts[_LIFTS],
+        "actuator_force": w[_FORCE],
+        "actuator_power": v[_POWER],
+        "damping": w[_DAMPING],
+        "t": v[_T],
+        "cost": v[_COST],
+    }  # fmt: skip
+
+
+assert tuple(step_info([0.0] * L.N_OUT, np.zeros(L.N_VEC), [0] * L.N_COUNT)) == STEP_INFO_KEYS, "step_info's keys"
 
 
 def as_action(action: ArrayLike, shape: tuple[int, ...]) -> NDArray[np.float64]:

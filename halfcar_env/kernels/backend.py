@@ -75,6 +75,14 @@ class StepResult(NamedTuple):
     ended: int  # how many lanes are truncated or terminated
 
 
+#: A step's (reward, flags, counts, out).
+_Scalars = tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.int64], NDArray[np.float64]]
+
+#: Builds a StepResult from a tuple of its fields without NamedTuple's Python-level __new__
+#: (0.2 against 0.5 us: a step of the single env takes ~10 us).
+_new_result = tuple.__new__
+
+
 # ------------------------------------------------------------------ the container
 
 
@@ -150,6 +158,7 @@ class LaneBatch:
         # running wall time [s] of the (serial, parallel) builds; None: always serial
         self._cost: list[float] | None = [0.0, 0.0] if self.n_lanes > self.PARALLEL_MIN_LANES else None
         self._calls = 0
+        self._scalars: _Scalars | None = None  # step(fresh=False)'s outputs
         self._timed = [0, 0]
         self._recent: list[list[float]] = [[], []]
         self._design = np.array(settings.passive_design)
@@ -344,19 +353,18 @@ class LaneBatch:
             self._obs_ring[ids] = obs[:, None, :]
         return obs
 
-    def step(self, actions: NDArray[np.float64]) -> StepResult:
+    def step(self, actions: NDArray[np.float64], fresh: bool = True) -> StepResult:
         """Advance every lane one control interval under ``actions`` (n, 2) float64.
 
-        Returns fresh arrays (:class:`StepResult`). Raises ValueError for a non-finite
-        action (before any state changes).
+        Returns fresh arrays (:class:`StepResult`); with ``fresh=False`` the reward,
+        flags, counts and out are this batch's own, overwritten by the next such step
+        (for a caller that copies their values out: the single env, whose step they
+        would cost four allocations). Raises ValueError for a non-finite action
+        (before any state changes).
         """
         n = self.n_lanes
-        obs = np.empty((n, self.obs_dim), dtype=np.float32)
-        # rows padded by 8 lanes: a row stride that is a multiple of 4 kB maps every
-        # scalar of a lane to the same L1 set (measured: +60 ns a lane)
-        out = np.empty((N_OUT, n + 8))[:, :n]
-        reward, vec = np.empty(n), np.empty((n, N_VEC))
-        flags, counts = np.empty((N_FLAG, n), dtype=np.bool_), np.empty((N_COUNT, n), dtype=np.int64)
+        obs, vec = np.empty((n, self.obs_dim), dtype=np.float32), np.empty((n, N_VEC))
+        reward, flags, counts, out = self._scalar_outputs() if not fresh else _scalar_outputs(n)
         use_par = self._choose()
         fn = interval_parallel if use_par else interval_serial
         t0 = time.perf_counter()
@@ -379,7 +387,13 @@ class LaneBatch:
             self._obs_ring[:, self.head % depth] = obs
             obs = self._obs_ring[:, (self.head + 1) % depth].copy()
         self.head += 1
-        return StepResult(obs, reward, flags, counts, out, vec, ended)
+        return _new_result(StepResult, (obs, reward, flags, counts, out, vec, ended))
+
+    def _scalar_outputs(self) -> _Scalars:
+        """The batch's own (reward, flags, counts, out), made on first use."""
+        if self._scalars is None:
+            self._scalars = _scalar_outputs(self.n_lanes)
+        return self._scalars
 
     def _choose(self) -> bool:
         """Parallel or serial build for this call (both give bit-identical results).
@@ -411,6 +425,14 @@ class LaneBatch:
     def sample_index(self) -> NDArray[np.int64]:
         """The current sample index k of every lane (t = k dt)."""
         return self.lanes[:, LANE_K].copy()
+
+
+def _scalar_outputs(n: int) -> _Scalars:
+    """Empty (reward (n,), flags (N_FLAG, n), counts (N_COUNT, n), out (N_OUT, n)) for a step."""
+    # out's rows padded by 8 lanes: a row stride that is a multiple of 4 kB maps every
+    # scalar of a lane to the same L1 set (measured: +60 ns a lane)
+    return (np.empty(n), np.empty((N_FLAG, n), dtype=np.bool_), np.empty((N_COUNT, n), dtype=np.int64),
+            np.empty((N_OUT, n + 8))[:, :n])  # fmt: skip
 
 
 def _threads(n_roads: int) -> int:

@@ -64,12 +64,13 @@ def _road_z(shared, own, mode, blk, d, k):  # pragma: no cover - compiled
     return shared[k, 0] if mode == 0 else own[blk, k, 0, d]
 
 
-@nb.njit
+@nb.njit(inline="always")
 def write_obs(B, d, c, obs, i):  # pragma: no cover - compiled
     """Observation of lane d (global lane i), all but the preview, into obs[i].
 
-    Returns the number of entries written. (Kept free of the road tables: passing
-    them costs ~30 ns a lane; the preview has its own function.)
+    Returns the number of entries written. Inlined, as :func:`write_preview`: as a
+    called function (its arrays passed field by field, its status checked) it took
+    ~6 % of the default control step (measured side by side, the same bits).
     """
     W = LANES
     a, b = c[C_VEH + 7], c[C_VEH + 8]
@@ -98,7 +99,7 @@ def write_obs(B, d, c, obs, i):  # pragma: no cover - compiled
     return N_SENSORS
 
 
-@nb.njit
+@nb.njit(inline="always")
 def write_preview(B, blk, d, c, shared, own, mode, k, n_len, vdt, ptab, obs, i, n0):  # pragma: no cover
     """Preview heights of lane (blk, d) at sample k into obs[i, n0:].
 
