@@ -412,3 +412,23 @@ def test_semi_active_time_varying_damping_with_lag_matches_dense_newmark(lag: fl
         worst = max(worst, float(np.abs(info["state"] - np.r_[x, v]).max()))
         np.testing.assert_allclose(info["damping"], c_now, rtol=1e-9)
     assert worst < 1e-9 * max(1.0, float(np.abs(np.r_[x, v]).max())), worst
+
+
+def test_step_fresh_false_reuses_the_scalar_outputs_with_the_same_values() -> None:
+    """fresh=False (the single env's step): reward, flags, counts and out are the batch's own
+    arrays, the same objects every step, with the values a fresh step gives; obs and vec
+    stay fresh."""
+    acts = np.random.default_rng(3).uniform(-1, 1, (3, 2, 2))
+    fresh_b, _ = make_batch(2)
+    own_b, _ = make_batch(2)
+    kept, kept_obs, kept_vec = None, None, None
+    for a in acts:
+        want = fresh_b.step(a)
+        got = own_b.step(a, fresh=False)
+        for f in L.StepResult._fields:
+            np.testing.assert_array_equal(getattr(got, f), getattr(want, f))
+        scalars = (got.reward, got.flags, got.counts, got.out)
+        if kept is not None:
+            assert all(x is y for x, y in zip(scalars, kept))
+            assert got.obs is not kept_obs and got.vec is not kept_vec
+        kept, kept_obs, kept_vec = scalars, got.obs, got.vec
