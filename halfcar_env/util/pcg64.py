@@ -52,11 +52,11 @@ def seed_words(seeds: Sequence[int]) -> tuple[NDArray[np.uint64], NDArray[np.int
         else:
             high = values >> 32
             wide = bool(high.any())
-            words = np.empty((values.size, 2 if wide else 1), dtype=np.uint64)
-            words[:, 0] = values & 0xFFFFFFFF
+            split = np.empty((values.size, 2 if wide else 1), dtype=np.uint64)
+            split[:, 0] = values & 0xFFFFFFFF
             if wide:
-                words[:, 1] = high
-            return words, np.where(high > 0, 2, 1).astype(np.int64)
+                split[:, 1] = high
+            return split, np.where(high > 0, 2, 1).astype(np.int64)
     lists = []
     for seed in seeds:
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
