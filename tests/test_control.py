@@ -432,3 +432,28 @@ def test_step_fresh_false_reuses_the_scalar_outputs_with_the_same_values() -> No
             assert all(x is y for x, y in zip(scalars, kept))
             assert got.obs is not kept_obs and got.vec is not kept_vec
         kept, kept_obs, kept_vec = scalars, got.obs, got.vec
+
+
+def test_both_builds_count_the_lanes_that_end() -> None:
+    """The kernels' second result (the prange reduction in the parallel build) is the number
+    of lanes truncated or terminated this interval, lanes ending on different steps."""
+    n = 80  # above PARALLEL_MIN_LANES: five blocks, the last one partial
+    acts = np.random.default_rng(4).uniform(-1, 1, (12, n, 2))
+    acts[:, ::3] = -1.0  # every third lane pulls its wheels up hard: hits, lift-offs, terminations
+    counts = {}
+    for build in ("serial", "parallel"):
+        b, _ = make_batch(n, max_force=3.0e4, travel_limit=0.004, terminate_on_limit=True)
+        fn = interval.interval_serial if build == "serial" else interval.interval_parallel
+        got = []
+        for a in acts:
+            obs, reward = np.empty((n, b.obs_dim), np.float32), np.empty(n)
+            flags, cnt = np.empty((C.N_FLAG, n), bool), np.empty((C.N_COUNT, n), np.int64)
+            out, vec = np.empty((C.N_OUT, n)), np.empty((n, C.N_VEC))
+            bad, ended = fn(b.blocks, b.consts, b.shared, b.own, b.lanes, b.vdt, b.ptab, a, b.queue, b.head, obs,
+                            reward, flags, cnt, out, vec)  # fmt: skip
+            b.head += 1
+            assert bad == -1 and ended == int(flags.any(axis=0).sum())
+            got.append(ended)
+        counts[build] = got
+    assert counts["serial"] == counts["parallel"]
+    assert max(counts["serial"]) > 0, counts["serial"]

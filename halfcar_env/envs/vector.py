@@ -102,8 +102,9 @@ def _with_masks(infos: dict[str, NDArray[Any]], mask: NDArray[np.bool_]) -> dict
 
 
 def _for_everyone(infos: dict[str, NDArray[Any]], n: int) -> dict[str, Any]:
-    """:func:`_with_masks` when all n envs report (every step without a reset: kept short,
-    it runs every step; a fresh writable mask per key, as Sync's)."""
+    """:func:`_with_masks` when all n envs report (a reset's infos, a step's in NEXT_STEP
+    mode after a reset; a fresh writable mask per key, as Sync's). A control step without
+    resets builds its dict directly (``step``)."""
     out: dict[str, Any] = {}
     masks = np.empty((len(infos), n), dtype=bool)
     masks.fill(True)  # measured: cheaper than np.ones
@@ -372,8 +373,8 @@ class HalfCarRoadVectorEnv(VectorEnv):
             items: list[NDArray[Any]] = [masks[0]] * len(_STEP_KEYS_AND_MASKS)
             items[0::2], items[1::2] = values, masks  # key, mask, key, ...
             return res.obs, res.reward, terminated, truncated, dict(zip(_STEP_KEYS_AND_MASKS, items))
-        return self._autoreset(res.obs, res.reward, terminated, truncated, dict(zip(_STEP_KEYS, values)),
-                               res.ended > 0)  # fmt: skip
+        step = dict(zip(_STEP_KEYS, values, strict=True))
+        return self._autoreset(res.obs, res.reward, terminated, truncated, step, res.ended > 0)
 
     def _autoreset(self, obs: NDArray[np.float32], rewards: NDArray[np.float64], terminated: NDArray[np.bool_],
                    truncated: NDArray[np.bool_], step: dict[str, NDArray[Any]], ended: bool
@@ -395,8 +396,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
             self._pending = terminated | truncated
             self._pending_any = bool(self._pending.any())
             return obs, rewards, terminated, truncated, infos
-        if not ended:
-            return obs, rewards, terminated, truncated, _for_everyone(step, n)
+        assert ended, "a step without resets returns from step() itself"
         done = terminated | truncated
         ids = np.flatnonzero(done)
         final = _final(obs, step, done)
@@ -405,7 +405,8 @@ class HalfCarRoadVectorEnv(VectorEnv):
 
     def _step_values(self, res: StepResult) -> tuple[NDArray[Any], ...]:
         """The values of the single env's step info keys (_STEP_KEYS) as arrays over envs: rows
-        and column slices of the step's fresh arrays, which can be handed out as they are."""
+        and column slices of the step's arrays, handed out as they are (so the step must be
+        ``batch.step(..., fresh=True)``, the default)."""
         out, vec = res.out, res.vec
         t = out[_T]
         speed, x = self._wheel_motion(t)

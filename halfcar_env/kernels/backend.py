@@ -63,8 +63,9 @@ ROAD_PRECISIONS: Final[dict[str, type[np.floating[Any]]]] = {"float32": np.float
 
 
 class StepResult(NamedTuple):
-    """What one control step of a :class:`LaneBatch` returns: fresh arrays, each in the
-    dtype the envs hand out (the kernel writes them so; nothing is converted after it)."""
+    """What one control step of a :class:`LaneBatch` returns: fresh arrays (but see
+    ``step(fresh=False)``), each in the dtype the envs hand out (the kernel writes them
+    so; nothing is converted after it)."""
 
     obs: NDArray[np.float32]  # (n, obs_dim)
     reward: NDArray[np.float64]  # (n,)

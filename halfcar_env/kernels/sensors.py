@@ -70,7 +70,10 @@ def write_obs(B, d, c, obs, i):  # pragma: no cover - compiled
 
     Returns the number of entries written. Inlined, as :func:`write_preview`: as a
     called function (its arrays passed field by field, its status checked) it took
-    ~6 % of the default control step (measured side by side, the same bits).
+    ~6 % of the default control step. Inlined code compiles under its caller's flags
+    (the step's fastmath 'contract', reset_lanes' strict IEEE), so LLVM may fuse a
+    product and a sum here; every observation of a 1300-step comparison with the
+    called version (both autoreset modes, terminations, a single env) had the same bits.
     """
     W = LANES
     a, b = c[C_VEH + 7], c[C_VEH + 8]
