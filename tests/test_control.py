@@ -64,6 +64,21 @@ def rollout(b: L.LaneBatch, actions: np.ndarray) -> tuple[np.ndarray, Outs]:
     return np.array([r.obs for r in steps]), Outs(steps)
 
 
+def build_step(b: L.LaneBatch, build: str, a: np.ndarray) -> L.StepResult:
+    """One control step of ``b`` through the named kernel build ("serial" or "parallel"),
+    called directly (LaneBatch.step picks a build itself)."""
+    n = b.n_lanes
+    fn = interval.interval_serial if build == "serial" else interval.interval_parallel
+    obs, reward = np.empty((n, b.obs_dim), np.float32), np.empty(n)
+    flags, counts = np.empty((C.N_FLAG, n), bool), np.empty((C.N_COUNT, n), np.int64)
+    out, vec = np.empty((C.N_OUT, n)), np.empty((n, C.N_VEC))
+    bad, ended = fn(b.blocks, b.consts, b.shared, b.own, b.lanes, b.vdt, b.ptab, a, b.queue, b.head, obs, reward,
+                    flags, counts, out, vec)  # fmt: skip
+    assert bad == -1
+    b.head += 1
+    return L.StepResult(obs, reward, flags, counts, out, vec, ended)
+
+
 def road_table(b: L.LaneBatch, lane: int = 0) -> np.ndarray:
     return b.road_inputs(lane).astype(np.float64)
 
@@ -328,17 +343,7 @@ def test_lanes_are_independent_and_builds_bit_identical(actuator: str) -> None:
     results = {}
     for build in ("serial", "parallel"):
         b = batch(n, list(range(n)))
-        fn = interval.interval_serial if build == "serial" else interval.interval_parallel
-        steps = []
-        for a in acts:
-            obs, reward = np.empty((n, b.obs_dim), np.float32), np.empty(n)
-            flags, counts = np.empty((C.N_FLAG, n), bool), np.empty((C.N_COUNT, n), np.int64)
-            out, vec = np.empty((C.N_OUT, n)), np.empty((n, C.N_VEC))
-            bad, ended = fn(b.blocks, b.consts, b.shared, b.own, b.lanes, b.vdt, b.ptab, a, b.queue, b.head, obs,
-                            reward, flags, counts, out, vec)  # fmt: skip
-            assert bad == -1
-            b.head += 1
-            steps.append(L.StepResult(obs, reward, flags, counts, out, vec, ended))
+        steps = [build_step(b, build, a) for a in acts]
         results[build] = (np.array([r.obs for r in steps]), Outs(steps))
     fields = ("reward", "flags", "counts", "out", "vec", "ended")
     np.testing.assert_array_equal(results["serial"][0], results["parallel"][0])
@@ -443,17 +448,11 @@ def test_both_builds_count_the_lanes_that_end() -> None:
     counts = {}
     for build in ("serial", "parallel"):
         b, _ = make_batch(n, max_force=3.0e4, travel_limit=0.004, terminate_on_limit=True)
-        fn = interval.interval_serial if build == "serial" else interval.interval_parallel
         got = []
         for a in acts:
-            obs, reward = np.empty((n, b.obs_dim), np.float32), np.empty(n)
-            flags, cnt = np.empty((C.N_FLAG, n), bool), np.empty((C.N_COUNT, n), np.int64)
-            out, vec = np.empty((C.N_OUT, n)), np.empty((n, C.N_VEC))
-            bad, ended = fn(b.blocks, b.consts, b.shared, b.own, b.lanes, b.vdt, b.ptab, a, b.queue, b.head, obs,
-                            reward, flags, cnt, out, vec)  # fmt: skip
-            b.head += 1
-            assert bad == -1 and ended == int(flags.any(axis=0).sum())
-            got.append(ended)
+            res = build_step(b, build, a)
+            assert res.ended == int(res.flags.any(axis=0).sum())
+            got.append(res.ended)
         counts[build] = got
     assert counts["serial"] == counts["parallel"]
     assert max(counts["serial"]) > 0, counts["serial"]
