@@ -232,7 +232,7 @@ def main() -> None:
     print(f"    ... road_bank={BANK}, steps without a reset        {med['bank_clean']:14,.0f}   ratio {med['bank_clean'] / cp:.2f}")
     print(f"    ... road_bank={BANK}, whole episodes               {med['bank']:14,.0f}   ratio {med['bank'] / cp:.2f}"
           "  (episodes cut from a bank of pre-synthesised roads)")
-    ser, par = (1e6 * c for c in fixed._batch._cost)
+    ser, par = (1e6 * c for c in fixed._batch._chooser.cost)
     print(f"    kernel wall time per step: serial {ser:.0f} us, parallel {par:.0f} us (medians of recent calls; "
           f"the cheaper runs)")
     synthesis(args.rounds)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 from reference import dense_newmark
@@ -14,6 +16,7 @@ from halfcar_env.kernels import backend as L
 from halfcar_env.kernels import interval, newmark
 from halfcar_env.kernels import layout as C
 from halfcar_env.kernels.actuators import woodbury
+from halfcar_env.kernels.backend import BuildChooser
 
 P = hc.VehicleParams()
 X = np.asarray(hc.DEFAULT_DESIGN)
@@ -363,9 +366,41 @@ def test_batch_chooses_builds_adaptively() -> None:
     b, _ = make_batch(80)
     for _ in range(8):
         b.step(np.zeros((80, 2)))
-    assert b._timed[0] >= 2 and b._timed[1] >= 2
+    assert b._chooser is not None and all(len(r) >= 2 for r in b._chooser.recent)
     small, _ = make_batch(3)
-    assert small._cost is None
+    assert small._chooser is None
+
+
+def _drive(chooser: BuildChooser, seconds: Callable[[bool, bool], float], calls: int) -> list[bool]:
+    """The builds ``chooser`` picks over ``calls`` calls; seconds(par, first after a switch) is each call's time."""
+    picks, last = [], None
+    for _ in range(calls):
+        par = chooser.choose()
+        chooser.record(par, seconds(par, par != last))
+        picks.append(par)
+        last = par
+    return picks
+
+
+def test_build_chooser_times_each_build_in_bursts_and_takes_the_cheaper() -> None:
+    chooser = BuildChooser()
+    picks = _drive(chooser, lambda par, first: 1e-4 if par else 2e-4, 6)
+    assert picks == [True] * chooser.BURST + [False] * chooser.BURST  # each build timed first
+    assert chooser.cost == [2e-4, 1e-4]
+    picks = _drive(chooser, lambda par, first: 1e-4 if par else 2e-4, 200)
+    assert sum(not p for p in picks) <= 2 * chooser.BURST  # serial only when re-timed
+    picks = _drive(chooser, lambda par, first: 3e-4 if par else 2e-4, 400)
+    assert picks[-100:].count(False) > 90  # the parallel build got slower: serial now
+
+
+def test_build_chooser_ignores_the_slow_first_call_after_a_switch() -> None:
+    # a parallel call after serial ones wakes the thread pool; timed, it would keep the serial
+    # build chosen for good although every later parallel call is faster
+    chooser = BuildChooser()
+    _drive(chooser, lambda par, first: 3e-4 if par else 1e-4, 6)
+    assert chooser.cost[0] < chooser.cost[1]  # serial cheaper now
+    picks = _drive(chooser, lambda par, first: 4e-4 if first else (1.2e-4 if par else 2e-4), 600)
+    assert picks[-100:].count(True) > 90  # serial got slower; re-timed warm, parallel wins again
 
 
 @pytest.mark.parametrize("lag,delay", [(0.0, 0), (0.004, 1)])

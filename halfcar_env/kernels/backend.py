@@ -56,7 +56,7 @@ from .prefetch import RoadPrefetch
 from .roads import road_layout, sample_iso_roads, sampling_plan
 from .sensors import perturb, preview_table
 
-__all__ = ["ROAD_PRECISIONS", "LaneBatch", "StepResult", "equilibrium", "passive_coefficients"]
+__all__ = ["ROAD_PRECISIONS", "BuildChooser", "LaneBatch", "StepResult", "equilibrium", "passive_coefficients"]
 
 #: dtype of the road-input tables per ``road_precision`` setting (the default first).
 ROAD_PRECISIONS: Final[dict[str, type[np.floating[Any]]]] = {"float32": np.float32, "float64": np.float64}
@@ -156,12 +156,9 @@ class LaneBatch:
         # observation delay: the last delay + 1 observations of every lane (a ring, slot head % depth)
         obs_depth = int(settings.observation_delay) + 1
         self._obs_ring = np.zeros((self.n_lanes, obs_depth, self.obs_dim), dtype=np.float32) if obs_depth > 1 else None
-        # running wall time [s] of the (serial, parallel) builds; None: always serial
-        self._cost: list[float] | None = [0.0, 0.0] if self.n_lanes > self.PARALLEL_MIN_LANES else None
-        self._calls = 0
+        # which build steps a large batch (None: always serial)
+        self._chooser = BuildChooser() if self.n_lanes > self.PARALLEL_MIN_LANES else None
         self._scalars: _Scalars | None = None  # step(fresh=False)'s outputs
-        self._timed = [0, 0]
-        self._recent: list[list[float]] = [[], []]
         self._design = np.array(settings.passive_design)
         self._dt = float(settings.dt)
         coef = passive_coefficients(self._design, settings.params, settings.dt)
@@ -366,21 +363,16 @@ class LaneBatch:
         n = self.n_lanes
         obs, vec = np.empty((n, self.obs_dim), dtype=np.float32), np.empty((n, N_VEC))
         reward, flags, counts, out = self._scalar_outputs() if not fresh else _scalar_outputs(n)
-        use_par = self._choose()
+        chooser = self._chooser
+        use_par = chooser is not None and chooser.choose()
         fn = interval_parallel if use_par else interval_serial
         t0 = time.perf_counter()
         bad, ended = fn(self.blocks, self.consts, self.shared, self.own, self.lanes, self.vdt, self.ptab, actions,
                         self.queue, self.head, obs, reward, flags, counts, out, vec)  # fmt: skip
         if bad >= 0:
             raise ValueError(f"action of env {bad} is not finite: {actions[bad]!r}; actions must be finite numbers in [-1, 1]")
-        if self._cost is not None:
-            j = 1 if use_par else 0
-            self._timed[j] += 1
-            if self._timed[j] > 1:  # the first call of a build may include compiling it
-                recent = self._recent[j]
-                recent.append(time.perf_counter() - t0)
-                del recent[:-3]
-                self._cost[j] = sorted(recent)[len(recent) // 2]  # median: one spike does not flip
+        if chooser is not None:
+            chooser.record(use_par, time.perf_counter() - t0)
         if self._perturbed:
             perturb(obs, self.lanes[:, LANE_K], self.noise_keys, self.bias, self.noise)
         if self._obs_ring is not None:  # delay: hand out the observation of `delay` steps ago
@@ -396,27 +388,6 @@ class LaneBatch:
             self._scalars = _scalar_outputs(self.n_lanes)
         return self._scalars
 
-    def _choose(self) -> bool:
-        """Parallel or serial build for this call (both give bit-identical results).
-
-        Small batches always run serially. Large ones keep the median wall time of the
-        last 3 calls of each build and take the cheaper, re-timing the other now and
-        then (every 64 calls, less often the slower it was, at most every 1024): on a
-        busy machine (other processes, torch threads) a fork-join region can wait
-        milliseconds for a descheduled worker, and the serial build then wins; on a
-        quiet one the parallel build is ~1.8x faster at 1024 lanes.
-        """
-        if self._cost is None:
-            return False
-        self._calls += 1
-        ser, par = self._cost
-        if min(self._timed) < 2:
-            return self._timed[1] < 2  # time each build twice first
-        cheaper_par = par <= ser
-        ratio = max(ser, par) / min(ser, par)
-        period = 64 * int(min(16.0, max(1.0, ratio)))
-        return cheaper_par if self._calls % period else not cheaper_par
-
     def states(self) -> NDArray[np.float64]:
         """x, v, a of every lane, shape (n, 15) [SI]."""
         out = np.empty((self.n_lanes, N_STATE))
@@ -426,6 +397,64 @@ class LaneBatch:
     def sample_index(self) -> NDArray[np.int64]:
         """The current sample index k of every lane (t = k dt)."""
         return self.lanes[:, LANE_K].copy()
+
+
+class BuildChooser:
+    """Which build of the step kernel (serial or parallel: the same bits) runs a large batch's next step.
+
+    It keeps the median wall time of the last 3 timed calls of each build and takes the
+    cheaper, re-timing the other now and then (every 64 calls, less often the slower it
+    was, at most every 1024): on a busy machine (other processes, torch threads, a
+    hypervisor taking a vCPU away) a fork-join region can wait milliseconds for a
+    descheduled worker, and the serial build then wins; on a quiet one the parallel
+    build is ~1.8x faster at 1024 lanes.
+
+    A build is (re)timed in a burst of :attr:`BURST` calls in a row, and the first call
+    after a switch is not timed: a parallel call after a stretch of serial ones wakes the
+    thread pool (measured at 1024 lanes: 250-370 us, against 110-150 us for the calls
+    after it). Timed alone, those calls kept the parallel build from being chosen again
+    once a busy spell had switched to the serial one (measured: 99 % serial steps over
+    5000, each ~1.8x the parallel step).
+    """
+
+    BURST: Final[int] = 3
+
+    def __init__(self) -> None:
+        self.cost = [0.0, 0.0]  # median recent wall time [s] of the (serial, parallel) build
+        self.recent: tuple[list[float], list[float]] = ([], [])
+        self._calls = 0
+        self._burst = 0  # calls left in the current burst
+        self._burst_par = False
+        self._last = -1  # the build of the previous call (0 serial, 1 parallel)
+
+    def choose(self) -> bool:
+        """Whether the next call runs the parallel build."""
+        self._calls += 1
+        if self._burst:
+            self._burst -= 1
+            return self._burst_par
+        for par in (True, False):  # time each build (twice) first
+            if len(self.recent[par]) < 2:
+                return self._start_burst(par)
+        ser, par_cost = self.cost
+        cheaper_par = par_cost <= ser
+        ratio = max(ser, par_cost) / min(ser, par_cost)
+        period = 64 * int(min(16.0, max(1.0, ratio)))
+        return self._start_burst(not cheaper_par) if self._calls % period == 0 else cheaper_par
+
+    def _start_burst(self, par: bool) -> bool:
+        self._burst, self._burst_par = self.BURST - 1, par
+        return par
+
+    def record(self, par: bool, seconds: float) -> None:
+        """The wall time of a call of the build ``par`` (not kept for the first call after a switch)."""
+        j = int(par)
+        if j == self._last:
+            recent = self.recent[j]
+            recent.append(seconds)
+            del recent[:-3]
+            self.cost[j] = sorted(recent)[len(recent) // 2]  # median: one spike does not flip
+        self._last = j
 
 
 def _scalar_outputs(n: int) -> _Scalars:

@@ -97,6 +97,7 @@ from .layout import (
     OUT_T,
     PHYS_KT,
     PHYS_NL,
+    REWARD_TERMS,
     ROW_ACC,
     ROW_ACT,
     ROW_C0,
@@ -108,6 +109,8 @@ from .layout import (
     ROW_PHYS,
     ROW_ROAD,
     ROW_X,
+    STEP_REWARD,
+    STEP_TERMS,
     V_F,
     V_R,
     V_S,
@@ -126,7 +129,7 @@ from .newmark import (
     _lane_step,
     _lane_step_nl,
 )
-from .sensors import observe
+from .sensors import observe, observe_block
 
 __all__ = ["gather_states", "interval_parallel", "interval_serial", "reset_lanes", "set_coefficients", "set_physics"]
 
@@ -312,52 +315,75 @@ def _substep(B, d0, d1, s, semi, veh, nm, kt, nl, eta, lim):  # pragma: no cover
 
 
 @nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
-def _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, reward, flags, counts, out,
-                   vec):  # pragma: no cover - compiled
-    """Interval means, rewards, flags, counters, per-lane vectors and observations of a
-    block; returns how many of its lanes ended (truncated or terminated)."""
+def _interval_results(B, nv, c):  # pragma: no cover - compiled
+    """Interval means in place of the sums, episode counters, reward terms and reward (rows
+    of B: a lane loop over B alone, so it vectorises)."""
+    W = LANES
+    inv = 1.0 / int(c[C_NSUB])
+    g_acc, g_f, g_r, g_u = c[C_REWARD], c[C_REWARD + 1], c[C_REWARD + 2], c[C_REWARD + 3]
+    A = ROW_ACC * W
+    for d in range(nv):
+        m_acc2 = B[A + ACC_ACC2 * W + d] * inv
+        m_ef2 = B[A + ACC_TIRE_FRONT2 * W + d] * inv
+        m_er2 = B[A + ACC_TIRE_REAR2 * W + d] * inv
+        m_eff = B[A + ACC_EFFORT * W + d] * inv
+        B[A + ACC_ACC2 * W + d] = m_acc2
+        B[A + ACC_TIRE_FRONT2 * W + d] = m_ef2
+        B[A + ACC_TIRE_REAR2 * W + d] = m_er2
+        B[A + ACC_EFFORT * W + d] = m_eff
+        B[A + ACC_POWER * W + d] = B[A + ACC_POWER * W + d] * inv
+        B[ROW_EPISODE * W + d] = B[ROW_EPISODE * W + d] + B[A + ACC_HITS * W + d]
+        B[(ROW_EPISODE + 1) * W + d] = B[(ROW_EPISODE + 1) * W + d] + B[A + ACC_LIFTOFFS * W + d]
+        r_acc, r_f, r_r, r_u = -g_acc * m_acc2, -g_f * m_ef2, -g_r * m_er2, -g_u * m_eff
+        B[STEP_TERMS * W + d] = r_acc
+        B[(STEP_TERMS + 1) * W + d] = r_f
+        B[(STEP_TERMS + 2) * W + d] = r_r
+        B[(STEP_TERMS + 3) * W + d] = r_u
+        B[STEP_REWARD * W + d] = r_acc + r_f + r_r + r_u
+
+
+@nb.njit(inline="always")
+def _copy_row(dst, lo, nv, B, r):  # pragma: no cover - compiled
+    """dst[lo:lo + nv] = row r of B (one store target: the loop vectorises)."""
+    o = r * LANES
+    for d in range(nv):
+        dst[lo + d] = B[o + d]
+
+
+@nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
+def _episode_flags(B, lo, nv, c, lanes, flags, out):  # pragma: no cover - compiled
+    """Advance the lanes' sample index; their episode flags and time; how many ended."""
     W = LANES
     n_sub = int(c[C_NSUB])
-    inv = 1.0 / n_sub
-    semi = c[C_SEMI] > 0.0
-    a, b = c[C_VEH + 7], c[C_VEH + 8]
-    g_acc, g_f, g_r, g_u = c[C_REWARD], c[C_REWARD + 1], c[C_REWARD + 2], c[C_REWARD + 3]
+    dt = c[C_DT]
+    term = c[C_TERM] > 0.0
+    A = ROW_ACC * W
     ended = 0
     for d in range(nv):
         i = lo + d
         k = lanes[i, LANE_K] + n_sub
         lanes[i, LANE_K] = k
-        n_len = lanes[i, LANE_NLEN]
-        A = ROW_ACC * W + d
-        m_acc2 = B[A + ACC_ACC2 * W] * inv
-        m_ef2 = B[A + ACC_TIRE_FRONT2 * W] * inv
-        m_er2 = B[A + ACC_TIRE_REAR2 * W] * inv
-        m_eff = B[A + ACC_EFFORT * W] * inv
-        hits = B[A + ACC_HITS * W]
-        lifts = B[A + ACC_LIFTOFFS * W]
-        episode_hits = B[ROW_EPISODE * W + d] + hits
-        episode_lifts = B[(ROW_EPISODE + 1) * W + d] + lifts
-        B[ROW_EPISODE * W + d] = episode_hits
-        B[(ROW_EPISODE + 1) * W + d] = episode_lifts
-        r_acc, r_f, r_r, r_u = -g_acc * m_acc2, -g_f * m_ef2, -g_r * m_er2, -g_u * m_eff
-        reward[i] = r_acc + r_f + r_r + r_u
-        truncated = k + n_sub > n_len - 1
-        terminated = c[C_TERM] > 0.0 and hits + lifts > 0.0
+        truncated = k + n_sub > lanes[i, LANE_NLEN] - 1
+        terminated = term and B[A + ACC_HITS * W + d] + B[A + ACC_LIFTOFFS * W + d] > 0.0
         flags[FLAG_TRUNCATED, i] = truncated
         flags[FLAG_TERMINATED, i] = terminated
         ended += 1 if (truncated or terminated) else 0
-        counts[COUNT_HITS, i] = int(episode_hits)  # whole numbers held as float64 in B
-        counts[COUNT_LIFTOFFS, i] = int(episode_lifts)
-        # out is (N_OUT, n): each scalar one contiguous row for the vector env's infos
-        out[OUT_REWARD_TERMS, i], out[OUT_REWARD_TERMS + 1, i] = r_acc, r_f
-        out[OUT_REWARD_TERMS + 2, i], out[OUT_REWARD_TERMS + 3, i] = r_r, r_u
-        out[OUT_MEAN_ACC2, i], out[OUT_MEAN_TIRE_FRONT2, i], out[OUT_MEAN_TIRE_REAR2, i] = m_acc2, m_ef2, m_er2
-        out[OUT_MEAN_POWER, i] = B[A + ACC_POWER * W] * inv
-        out[OUT_HITS, i], out[OUT_LIFTOFFS, i] = hits, lifts
-        out[OUT_COST, i] = (hits + lifts) * c[C_DT]
-        out[OUT_T, i] = k * c[C_DT]
-        # vec is (n, N_VEC): the per-lane vectors, contiguous per lane
-        vec[i, VEC_REWARD_VECTOR], vec[i, VEC_REWARD_VECTOR + 1], vec[i, VEC_REWARD_VECTOR + 2] = -m_acc2, -m_ef2, -m_er2
+        out[OUT_T, i] = k * dt
+    return ended
+
+
+@nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
+def _lane_vectors(B, lo, nv, c, vec):  # pragma: no cover - compiled
+    """vec[i] of the block's lanes: reward vector, actuator forces, damping, state."""
+    W = LANES
+    semi = c[C_SEMI] > 0.0
+    a, b = c[C_VEH + 7], c[C_VEH + 8]
+    A = ROW_ACC * W
+    for d in range(nv):
+        i = lo + d
+        vec[i, VEC_REWARD_VECTOR] = -B[A + ACC_ACC2 * W + d]  # the means (_interval_results)
+        vec[i, VEC_REWARD_VECTOR + 1] = -B[A + ACC_TIRE_FRONT2 * W + d]
+        vec[i, VEC_REWARD_VECTOR + 2] = -B[A + ACC_TIRE_REAR2 * W + d]
         if semi:
             cf, cr = B[ROW_ACT * W + d], B[(ROW_ACT + 1) * W + d]
             vec[i, VEC_FORCE], vec[i, VEC_FORCE + 1] = damper_forces(B, d, cf, cr, a, b)
@@ -368,7 +394,42 @@ def _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, reward
             vec[i, VEC_DAMPING + 1] = B[(ROW_DAMP + 2) * W + d]
         for j in range(10):
             vec[i, VEC_STATE + j] = B[(ROW_X + j) * W + d]
-        observe(B, blk, d, c, shared, own, lanes[i, LANE_ROAD], k, n_len, vdt[i], ptab, obs, i)
+
+
+@nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
+def _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, reward, flags, counts, out,
+                   vec):  # pragma: no cover - compiled
+    """Interval means, rewards, flags, counters, per-lane vectors and observations of a
+    block; returns how many of its lanes ended (truncated or terminated).
+
+    The values are formed as rows of B first (loops over B alone, which vectorise), then
+    copied out one target array per loop. As one lane loop storing into all the output
+    arrays (any of which, to LLVM, may alias B or another) nothing vectorised and every
+    value was reloaded after each store: the outputs took 41 % of a serial step, against
+    ~13 % now (measured side by side, 1024 lanes), with the same bits.
+    """
+    W = LANES
+    _interval_results(B, nv, c)
+    ended = _episode_flags(B, lo, nv, c, lanes, flags, out)
+    _copy_row(reward, lo, nv, B, STEP_REWARD)
+    for j in range(len(REWARD_TERMS)):
+        _copy_row(out[OUT_REWARD_TERMS + j], lo, nv, B, STEP_TERMS + j)
+    A = ROW_ACC
+    _copy_row(out[OUT_MEAN_ACC2], lo, nv, B, A + ACC_ACC2)
+    _copy_row(out[OUT_MEAN_TIRE_FRONT2], lo, nv, B, A + ACC_TIRE_FRONT2)
+    _copy_row(out[OUT_MEAN_TIRE_REAR2], lo, nv, B, A + ACC_TIRE_REAR2)
+    _copy_row(out[OUT_MEAN_POWER], lo, nv, B, A + ACC_POWER)
+    _copy_row(out[OUT_HITS], lo, nv, B, A + ACC_HITS)
+    _copy_row(out[OUT_LIFTOFFS], lo, nv, B, A + ACC_LIFTOFFS)
+    dt = c[C_DT]
+    cost, hits, lifts = out[OUT_COST], counts[COUNT_HITS], counts[COUNT_LIFTOFFS]
+    for d in range(nv):
+        cost[lo + d] = (B[(A + ACC_HITS) * W + d] + B[(A + ACC_LIFTOFFS) * W + d]) * dt
+    for d in range(nv):
+        hits[lo + d] = int(B[ROW_EPISODE * W + d])  # whole numbers held as float64 in B
+        lifts[lo + d] = int(B[(ROW_EPISODE + 1) * W + d])
+    _lane_vectors(B, lo, nv, c, vec)
+    observe_block(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs)
     return ended
 
 

@@ -80,38 +80,7 @@ PHYS_VEH: Final[int] = 0
 PHYS_KT: Final[int] = N_VEH
 PHYS_NL: Final[int] = N_VEH + N_KT
 
-# ------------------------------------------------------------------ control block rows
-# The control driver's block: the Newmark rows above, then these (kernels/interval.py).
-ROW_CMD: Final[int] = POPULATION_ROWS  # 2: delayed command of this interval ([N] or [N s/m])
-ROW_ACT: Final[int] = ROW_CMD + 2  # 2: applied force / damping (the lag filter's state)
-ROW_K0: Final[int] = ROW_ACT + 2  # 15: passive K_hat^-1, base of the semi-active update
-ROW_C0: Final[int] = ROW_K0 + N_KINV  # 2: passive c_f, c_r
-ROW_ROAD: Final[int] = ROW_C0 + 2  # 4: current z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt
-ROW_ACC: Final[int] = ROW_ROAD + 4  # interval sums, in the order of ACC_NAMES
-ACC_NAMES: Final[tuple[str, ...]] = ("acc2", "tire_front2", "tire_rear2", "power", "effort", "hits", "liftoffs")
-N_ACC: Final[int] = len(ACC_NAMES)
-ACC_ACC2: Final[int] = ACC_NAMES.index("acc2")
-ACC_TIRE_FRONT2: Final[int] = ACC_NAMES.index("tire_front2")
-ACC_TIRE_REAR2: Final[int] = ACC_NAMES.index("tire_rear2")
-ACC_POWER: Final[int] = ACC_NAMES.index("power")
-ACC_EFFORT: Final[int] = ACC_NAMES.index("effort")
-ACC_HITS: Final[int] = ACC_NAMES.index("hits")
-ACC_LIFTOFFS: Final[int] = ACC_NAMES.index("liftoffs")
-ROW_EPISODE: Final[int] = ROW_ACC + N_ACC  # 2: episode counts (travel-limit hits, lift-offs)
-# A lane's own vehicle constants (env option ``randomize``; read only when C_PER_LANE is
-# set): the vehicle_constants (N_VEH), then k_tf, k_tr, static loads (N_KT), then NL_NAMES.
-ROW_PHYS: Final[int] = ROW_EPISODE + 2
-CONTROL_ROWS: Final[int] = ROW_PHYS + N_PHYS
-
-# Columns of a lane's integer bookkeeping row.
-LANE_ROAD: Final[int] = 0  # 0: the shared road table, 1: the lane's own
-LANE_K: Final[int] = 1  # current sample index k (t = k dt)
-LANE_NLEN: Final[int] = 2  # samples of the lane's road
-N_LANE_INTS: Final[int] = 3
-
-# ------------------------------------------------------------------ constant vector
-# The float64 vector the control kernels read once per call (constants.kernel_constants).
-N_NM: Final[int] = 8  # Newmark's a0..a7
+# ------------------------------------------------------------------ observations, reward terms
 #: Sensor entries of ``observation="sensors"``, in the order the kernel writes them.
 SENSOR_NAMES: Final[tuple[str, ...]] = (
     "seat_acc", "body_acc_front", "body_acc_rear", "deflection_front", "deflection_rear",
@@ -128,6 +97,46 @@ N_FULL_STATE: Final[int] = len(FULL_STATE_NAMES)
 #: Reward terms, in the order of the reward weights and of the outputs below.
 REWARD_TERMS: Final[tuple[str, ...]] = ("seat_acc", "tire_front", "tire_rear", "effort")
 
+# ------------------------------------------------------------------ control block rows
+# The control driver's block: the Newmark rows above, then these (kernels/interval.py).
+ROW_CMD: Final[int] = POPULATION_ROWS  # 2: delayed command of this interval ([N] or [N s/m])
+ROW_ACT: Final[int] = ROW_CMD + 2  # 2: applied force / damping (the lag filter's state)
+ROW_K0: Final[int] = ROW_ACT + 2  # 15: passive K_hat^-1, base of the semi-active update
+ROW_C0: Final[int] = ROW_K0 + N_KINV  # 2: passive c_f, c_r
+ROW_ROAD: Final[int] = ROW_C0 + 2  # 4: current z_Rf, dz_Rf/dt, z_Rr, dz_Rr/dt
+ROW_ACC: Final[int] = ROW_ROAD + 4  # interval sums (their means once the step writes its outputs), ACC_NAMES order
+ACC_NAMES: Final[tuple[str, ...]] = ("acc2", "tire_front2", "tire_rear2", "power", "effort", "hits", "liftoffs")
+N_ACC: Final[int] = len(ACC_NAMES)
+ACC_ACC2: Final[int] = ACC_NAMES.index("acc2")
+ACC_TIRE_FRONT2: Final[int] = ACC_NAMES.index("tire_front2")
+ACC_TIRE_REAR2: Final[int] = ACC_NAMES.index("tire_rear2")
+ACC_POWER: Final[int] = ACC_NAMES.index("power")
+ACC_EFFORT: Final[int] = ACC_NAMES.index("effort")
+ACC_HITS: Final[int] = ACC_NAMES.index("hits")
+ACC_LIFTOFFS: Final[int] = ACC_NAMES.index("liftoffs")
+ROW_EPISODE: Final[int] = ROW_ACC + N_ACC  # 2: episode counts (travel-limit hits, lift-offs)
+# The step's outputs as rows, before they are copied out of the block (kernels/interval.py
+# writes them in lane loops over B alone, which vectorise, and then copies the rows to the
+# output arrays): the sensor observation, the weighted reward terms and the reward.
+ROW_STEP: Final[int] = ROW_EPISODE + 2
+STEP_OBS: Final[int] = ROW_STEP  # N_SENSORS rows (observation="sensors", SENSOR_NAMES order)
+STEP_TERMS: Final[int] = STEP_OBS + N_SENSORS  # len(REWARD_TERMS) rows, in that order
+STEP_REWARD: Final[int] = STEP_TERMS + len(REWARD_TERMS)  # 1 row
+N_STEP_ROWS: Final[int] = STEP_REWARD + 1 - ROW_STEP
+# A lane's own vehicle constants (env option ``randomize``; read only when C_PER_LANE is
+# set): the vehicle_constants (N_VEH), then k_tf, k_tr, static loads (N_KT), then NL_NAMES.
+ROW_PHYS: Final[int] = ROW_STEP + N_STEP_ROWS
+CONTROL_ROWS: Final[int] = ROW_PHYS + N_PHYS
+
+# Columns of a lane's integer bookkeeping row.
+LANE_ROAD: Final[int] = 0  # 0: the shared road table, 1: the lane's own
+LANE_K: Final[int] = 1  # current sample index k (t = k dt)
+LANE_NLEN: Final[int] = 2  # samples of the lane's road
+N_LANE_INTS: Final[int] = 3
+
+# ------------------------------------------------------------------ constant vector
+# The float64 vector the control kernels read once per call (constants.kernel_constants).
+N_NM: Final[int] = 8  # Newmark's a0..a7
 CONST_NAMES: Final[tuple[str, ...]] = (
     "k_tf", "k_tr", "load_front", "load_rear", "n_sub", "semi_active", "lag_eta", "max_force",
     "c_min", "c_max", "travel_limit", "full_state", "n_preview", "preview_distance",

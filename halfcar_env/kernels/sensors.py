@@ -35,6 +35,9 @@ from .layout import (
     C_PREVIEW_INV,
     C_SENSOR_INV,
     C_VEH,
+    LANE_K,
+    LANE_NLEN,
+    LANE_ROAD,
     LANES,
     N_DOF,
     N_FULL_STATE,
@@ -42,6 +45,7 @@ from .layout import (
     OBS_BOUND,
     ROW_ROAD,
     ROW_X,
+    STEP_OBS,
     V_F,
     V_R,
     V_S,
@@ -51,6 +55,9 @@ from .layout import (
     X_S,
     X_T,
 )
+
+# _inverse_scales unpacks the sensors' scales as an 11-tuple.
+assert N_SENSORS == 11, "layout changed: update _inverse_scales"
 
 
 @nb.njit(inline="always")
@@ -65,41 +72,84 @@ def _road_z(shared, own, mode, blk, d, k):  # pragma: no cover - compiled
 
 
 @nb.njit(inline="always")
-def write_obs(B, d, c, obs, i):  # pragma: no cover - compiled
-    """Observation of lane d (global lane i), all but the preview, into obs[i].
+def _inverse_scales(c):  # pragma: no cover - compiled
+    """The sensors' 1 / scale from the constant vector, as a tuple (read once per block)."""
+    s = C_SENSOR_INV
+    return (c[s], c[s + 1], c[s + 2], c[s + 3], c[s + 4], c[s + 5], c[s + 6], c[s + 7], c[s + 8], c[s + 9],
+            c[s + 10])  # fmt: skip
 
-    Returns the number of entries written. Inlined, as :func:`write_preview`: as a
-    called function (its arrays passed field by field, its status checked) it took
-    ~6 % of the default control step. Inlined code compiles under its caller's flags
-    (the step's fastmath 'contract', reset_lanes' strict IEEE), so LLVM may fuse a
-    product and a sum here; every observation of a 1300-step comparison with the
-    called version (both autoreset modes, terminations, a single env) had the same bits.
+
+@nb.njit(inline="always")
+def _sensors(B, d, a, b, inv):  # pragma: no cover - compiled
+    """The N_SENSORS entries of lane d (SENSOR_NAMES order), scaled and clipped."""
+    W = LANES
+    acc_c, acc_s, acc_t = B[A_C * W + d], B[A_S * W + d], B[A_T * W + d]
+    x_s, x_t, x_f, x_r = B[X_S * W + d], B[X_T * W + d], B[X_F * W + d], B[X_R * W + d]
+    v_s, v_t, v_f, v_r = B[V_S * W + d], B[V_T * W + d], B[V_F * W + d], B[V_R * W + d]
+    # multiplications by 1/scale: the divisions showed in the profile
+    return (_clip_obs(acc_c * inv[0]), _clip_obs((acc_s - a * acc_t) * inv[1]), _clip_obs((acc_s + b * acc_t) * inv[2]),
+            _clip_obs((x_s - a * x_t - x_f) * inv[3]), _clip_obs((x_s + b * x_t - x_r) * inv[4]),
+            _clip_obs((v_s - a * v_t - v_f) * inv[5]), _clip_obs((v_s + b * v_t - v_r) * inv[6]),
+            _clip_obs((v_s - a * v_t) * inv[7]), _clip_obs((v_s + b * v_t) * inv[8]),
+            _clip_obs(B[A_F * W + d] * inv[9]), _clip_obs(B[A_R * W + d] * inv[10]))  # fmt: skip
+
+
+@nb.njit(inline="always")
+def write_obs(B, d, c, obs, i):  # pragma: no cover - compiled
+    """Observation of lane d (global lane i), all but the preview, into obs[i] (one lane:
+    the reset; the step writes whole blocks, :func:`observe_block`).
+
+    Returns the number of entries written. Inlined code compiles under its caller's flags
+    (reset_lanes' strict IEEE here), so the same source serves both.
     """
     W = LANES
-    a, b = c[C_VEH + 7], c[C_VEH + 8]
     if c[C_FULL] > 0.0:
         for j in range(2 * N_DOF):
             obs[i, j] = _clip_obs(B[(ROW_X + j) * W + d])
         for j in range(4):
             obs[i, 2 * N_DOF + j] = _clip_obs(B[(ROW_ROAD + j) * W + d])
         return N_FULL_STATE
-    acc_c, acc_s, acc_t = B[A_C * W + d], B[A_S * W + d], B[A_T * W + d]
-    x_s, x_t, x_f, x_r = B[X_S * W + d], B[X_T * W + d], B[X_F * W + d], B[X_R * W + d]
-    v_s, v_t, v_f, v_r = B[V_S * W + d], B[V_T * W + d], B[V_F * W + d], B[V_R * W + d]
-    # multiplications by 1/scale: the divisions showed in the profile
-    s = C_SENSOR_INV
-    obs[i, 0] = _clip_obs(acc_c * c[s])
-    obs[i, 1] = _clip_obs((acc_s - a * acc_t) * c[s + 1])
-    obs[i, 2] = _clip_obs((acc_s + b * acc_t) * c[s + 2])
-    obs[i, 3] = _clip_obs((x_s - a * x_t - x_f) * c[s + 3])
-    obs[i, 4] = _clip_obs((x_s + b * x_t - x_r) * c[s + 4])
-    obs[i, 5] = _clip_obs((v_s - a * v_t - v_f) * c[s + 5])
-    obs[i, 6] = _clip_obs((v_s + b * v_t - v_r) * c[s + 6])
-    obs[i, 7] = _clip_obs((v_s - a * v_t) * c[s + 7])
-    obs[i, 8] = _clip_obs((v_s + b * v_t) * c[s + 8])
-    obs[i, 9] = _clip_obs(B[A_F * W + d] * c[s + 9])
-    obs[i, 10] = _clip_obs(B[A_R * W + d] * c[s + 10])
+    v = _sensors(B, d, c[C_VEH + 7], c[C_VEH + 8], _inverse_scales(c))
+    for j in range(N_SENSORS):
+        obs[i, j] = v[j]
     return N_SENSORS
+
+
+@nb.njit(inline="always")
+def observe_block(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs):  # pragma: no cover - compiled
+    """The observations of the nv lanes of block B (global lanes lo ..) into obs[lo:lo + nv].
+
+    The sensors are computed a row at a time into B's STEP_OBS rows (a lane loop over B
+    alone: it vectorises), then copied to the lane-major obs, then the preview is added
+    lane by lane. As one loop writing obs[i, j] directly (which may alias B, so nothing
+    vectorised and every B value was reloaded after each store) the observation took a
+    quarter of the default control step (measured). Inlined into the step, it compiles
+    under the step's flags ('contract': a product and a sum may fuse; a 1300-step
+    comparison with the lane-by-lane version gave the same bits in every config).
+    """
+    W = LANES
+    if c[C_FULL] > 0.0:
+        for d in range(nv):
+            for j in range(2 * N_DOF):
+                obs[lo + d, j] = _clip_obs(B[(ROW_X + j) * W + d])
+            for j in range(4):
+                obs[lo + d, 2 * N_DOF + j] = _clip_obs(B[(ROW_ROAD + j) * W + d])
+        n0 = N_FULL_STATE
+    else:
+        a, b, inv = c[C_VEH + 7], c[C_VEH + 8], _inverse_scales(c)
+        for d in range(nv):
+            v = _sensors(B, d, a, b, inv)
+            for j in range(N_SENSORS):
+                B[(STEP_OBS + j) * W + d] = v[j]
+        for d in range(nv):
+            for j in range(N_SENSORS):
+                obs[lo + d, j] = B[(STEP_OBS + j) * W + d]
+        n0 = N_SENSORS
+    if c[C_NPREV] > 0.0:
+        for d in range(nv):
+            i = lo + d
+            write_preview(B, blk, d, c, shared, own, lanes[i, LANE_ROAD], lanes[i, LANE_K], lanes[i, LANE_NLEN], vdt[i],
+                          ptab, obs, i, n0)  # fmt: skip
 
 
 @nb.njit(inline="always")
