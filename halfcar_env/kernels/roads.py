@@ -28,11 +28,12 @@ Paper: Fossati & Miguel, section 2, eq. (3); road/eq3.py has the synthesis itsel
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 import os
 import threading
 from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, wait
 from dataclasses import dataclass
 
 import numba as nb
@@ -399,14 +400,40 @@ def _pool(threads: int) -> ThreadPoolExecutor:
 
 
 def run_groups(run: Callable[[list[NDArray[np.int64]]], None], groups: list[NDArray[np.int64]], threads: int) -> None:
-    """``run`` over the groups, on up to ``threads`` pool threads (every ``threads``-th group
-    each; the kernels release the GIL), or here for one."""
+    """``run`` over the groups on up to ``threads`` threads (this one and pool threads; the
+    kernels release the GIL), or here alone for one.
+
+    Each thread takes the next group nobody has taken yet, rather than a share dealt out
+    in advance: on a host that takes a vCPU away for a while, the other thread does the
+    rest instead of waiting for it (with the groups dealt out, 1024 roads on two threads
+    were measured slower than on one in such a spell). A group's values do not depend on
+    the thread that synthesises it.
+    """
     threads = max(1, min(int(threads), len(groups)))
     if threads == 1:
         run(groups)
-    else:
-        for f in [_pool(threads).submit(run, groups[i::threads]) for i in range(threads)]:
-            f.result()
+        return
+    taken = itertools.count()
+    failed: list[bool] = []
+
+    def take() -> None:
+        try:
+            while not failed:
+                i = next(taken)  # one C call under the GIL: no two threads get the same i
+                if i >= len(groups):
+                    return
+                run([groups[i]])
+        except BaseException:
+            failed.append(True)  # the others stop at their next group
+            raise
+
+    helpers = [_pool(threads - 1).submit(take) for _ in range(threads - 1)]
+    try:
+        take()
+    finally:
+        wait(helpers)  # before anything the helpers write is used, or an error leaves here
+    for f in helpers:
+        f.result()
 
 
 _local = threading.local()
