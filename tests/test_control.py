@@ -74,7 +74,7 @@ def build_step(b: L.LaneBatch, build: str, a: np.ndarray) -> L.StepResult:
     fn = interval.interval_serial if build == "serial" else interval.interval_parallel
     obs, reward = np.empty((n, b.obs_dim), np.float32), np.empty(n)
     flags, counts = np.empty((C.N_FLAG, n), bool), np.empty((C.N_COUNT, n), np.int64)
-    out, vec = np.empty((C.N_OUT, n)), np.empty((n, C.N_VEC))
+    out, vec = np.empty((C.N_OUT, n)), np.empty((n, C.N_VEC))  # C-contiguous, as LaneBatch.step passes them
     bad, ended = fn(b.blocks, b.consts, b.shared, b.own, b.lanes, b.vdt, b.ptab, a, b.queue, b.head, obs, reward,
                     flags, counts, out, vec)  # fmt: skip
     assert bad == -1

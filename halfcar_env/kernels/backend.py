@@ -76,8 +76,8 @@ class StepResult(NamedTuple):
     ended: int  # how many lanes are truncated or terminated
 
 
-#: A step's (reward, flags, counts, out).
-_Scalars = tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.int64], NDArray[np.float64]]
+#: A step's (reward, flags, counts, out rows as the kernel writes them, out).
+_Scalars = tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]
 
 #: Builds a StepResult from a tuple of its fields without NamedTuple's Python-level __new__
 #: (0.2 against 0.5 us: a step of the single env takes ~10 us).
@@ -362,13 +362,13 @@ class LaneBatch:
         """
         n = self.n_lanes
         obs, vec = np.empty((n, self.obs_dim), dtype=np.float32), np.empty((n, N_VEC))
-        reward, flags, counts, out = self._scalar_outputs() if not fresh else _scalar_outputs(n)
+        reward, flags, counts, out_rows, out = self._scalar_outputs() if not fresh else _scalar_outputs(n)
         chooser = self._chooser
         use_par = chooser is not None and chooser.choose()
         fn = interval_parallel if use_par else interval_serial
         t0 = time.perf_counter()
         bad, ended = fn(self.blocks, self.consts, self.shared, self.own, self.lanes, self.vdt, self.ptab, actions,
-                        self.queue, self.head, obs, reward, flags, counts, out, vec)  # fmt: skip
+                        self.queue, self.head, obs, reward, flags, counts, out_rows, vec)  # fmt: skip
         if bad >= 0:
             raise ValueError(f"action of env {bad} is not finite: {actions[bad]!r}; actions must be finite numbers in [-1, 1]")
         if chooser is not None:
@@ -458,11 +458,15 @@ class BuildChooser:
 
 
 def _scalar_outputs(n: int) -> _Scalars:
-    """Empty (reward (n,), flags (N_FLAG, n), counts (N_COUNT, n), out (N_OUT, n)) for a step."""
-    # out's rows padded by 8 lanes: a row stride that is a multiple of 4 kB maps every
-    # scalar of a lane to the same L1 set (measured: +60 ns a lane)
-    return (np.empty(n), np.empty((N_FLAG, n), dtype=np.bool_), np.empty((N_COUNT, n), dtype=np.int64),
-            np.empty((N_OUT, n + 8))[:, :n])  # fmt: skip
+    """Empty (reward (n,), flags (N_FLAG, n), counts (N_COUNT, n), rows, out (N_OUT, n)) for a step.
+
+    out is the first n columns of rows (N_OUT, n + 8): a row stride that is a multiple of 4 kB
+    maps the scalars of a lane to one L1 set (measured: +60 ns a lane). The kernel gets the
+    whole, C-contiguous rows: as the (non-contiguous) view, its row copies did not vectorise.
+    """
+    rows = np.empty((N_OUT, n + 8))
+    return (np.empty(n), np.empty((N_FLAG, n), dtype=np.bool_), np.empty((N_COUNT, n), dtype=np.int64), rows,
+            rows[:, :n])  # fmt: skip
 
 
 def _threads(n_roads: int) -> int:
