@@ -382,8 +382,13 @@ class LaneBatch:
         self.head += 1
         return _new_result(StepResult, (obs, reward, flags, counts, out, vec, ended))
 
+    def __getstate__(self) -> dict[str, Any]:
+        # step(fresh=False)'s outputs are scratch, and their out is a view of their rows:
+        # pickled, the two would be copied apart (the kernel writing one, the caller reading the other)
+        return {**self.__dict__, "_scalars": None}
+
     def _scalar_outputs(self) -> _Scalars:
-        """The batch's own (reward, flags, counts, out), made on first use."""
+        """The batch's own (reward, flags, counts, rows, out), made on first use."""
         if self._scalars is None:
             self._scalars = _scalar_outputs(self.n_lanes)
         return self._scalars
