@@ -373,12 +373,11 @@ def test_batch_chooses_builds_adaptively() -> None:
 
 def _drive(chooser: BuildChooser, seconds: Callable[[bool, bool], float], calls: int) -> list[bool]:
     """The builds ``chooser`` picks over ``calls`` calls; seconds(par, first after a switch) is each call's time."""
-    picks, last = [], None
+    picks = []
     for _ in range(calls):
         par = chooser.choose()
-        chooser.record(par, seconds(par, par != last))
+        chooser.record(par, seconds(par, int(par) != chooser._last))
         picks.append(par)
-        last = par
     return picks
 
 
@@ -401,6 +400,7 @@ def test_build_chooser_ignores_the_slow_first_call_after_a_switch() -> None:
     assert chooser.cost[0] < chooser.cost[1]  # serial cheaper now
     picks = _drive(chooser, lambda par, first: 4e-4 if first else (1.2e-4 if par else 2e-4), 600)
     assert picks[-100:].count(True) > 90  # serial got slower; re-timed warm, parallel wins again
+    assert 4e-4 not in chooser.recent[0] + chooser.recent[1]  # no first call after a switch was kept
 
 
 @pytest.mark.parametrize("lag,delay", [(0.0, 0), (0.004, 1)])

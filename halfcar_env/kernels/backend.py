@@ -385,7 +385,15 @@ class LaneBatch:
     def __getstate__(self) -> dict[str, Any]:
         # step(fresh=False)'s outputs are scratch, and their out is a view of their rows:
         # pickled, the two would be copied apart (the kernel writing one, the caller reading the other)
-        return {**self.__dict__, "_scalars": None}
+        # and a new process times the builds afresh (its first calls load the kernels, wake its pool)
+        fresh = None if self._chooser is None else BuildChooser()
+        return {**self.__dict__, "_scalars": None, "_chooser": fresh}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        if "_chooser" not in state or state["blocks"].shape[1] != CONTROL_ROWS * LANES:
+            raise ValueError("this LaneBatch was pickled by another version of halfcar_env (its lane layout "
+                             "differs); make the env again")  # fmt: skip
+        self.__dict__.update(state)
 
     def _scalar_outputs(self) -> _Scalars:
         """The batch's own (reward, flags, counts, rows, out), made on first use."""
@@ -428,6 +436,7 @@ class BuildChooser:
         self.cost = [0.0, 0.0]  # median recent wall time [s] of the (serial, parallel) build
         self.recent: tuple[list[float], list[float]] = ([], [])
         self._calls = 0
+        self._next_retime = 0  # the call that re-times the other build
         self._burst = 0  # calls left in the current burst
         self._burst_par = False
         self._last = -1  # the build of the previous call (0 serial, 1 parallel)
@@ -443,9 +452,14 @@ class BuildChooser:
                 return self._start_burst(par)
         ser, par_cost = self.cost
         cheaper_par = par_cost <= ser
-        ratio = max(ser, par_cost) / min(ser, par_cost)
+        ratio = max(ser, par_cost) / max(min(ser, par_cost), 1e-12)
         period = 64 * int(min(16.0, max(1.0, ratio)))
-        return self._start_burst(not cheaper_par) if self._calls % period == 0 else cheaper_par
+        if not self._next_retime:  # both builds just timed: the first re-time a period from now
+            self._next_retime = self._calls + period
+        if self._calls < self._next_retime:
+            return cheaper_par
+        self._next_retime = self._calls + period
+        return self._start_burst(not cheaper_par)
 
     def _start_burst(self, par: bool) -> bool:
         self._burst, self._burst_par = self.BURST - 1, par

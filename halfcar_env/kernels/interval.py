@@ -25,7 +25,7 @@ Road inputs come from float32 tables (see backend.py for the storage and its mem
 The block loop is a ``prange`` (both cores for large N); small N uses a serial
 build of the same code, because waking the thread pool costs more than a few blocks
 of work, and larger N picks whichever build has been faster lately
-(``LaneBatch._choose``).
+(``backend.BuildChooser``).
 
 Determinism. The block function allows FMA contraction but no reassociation
 (fastmath={'contract'}): a lane then gets the same bits whether LLVM vectorises its
@@ -406,7 +406,7 @@ def _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, reward
     copied out one target array per loop. As one lane loop storing into all the output
     arrays (any of which, to LLVM, may alias B or another) nothing vectorised and every
     value was reloaded after each store: the outputs took 41 % of a serial step, against
-    ~13 % now (measured side by side, 1024 lanes), with the same bits.
+    ~27 % now (each removed in turn, side by side, 1024 lanes), with the same bits.
     """
     W = LANES
     _interval_results(B, nv, c)

@@ -431,9 +431,12 @@ def run_groups(run: Callable[[list[NDArray[np.int64]]], None], groups: list[NDAr
     try:
         take()
     finally:
+        for f in helpers:
+            f.cancel()  # a helper not started yet (the pool busy with another caller) has nothing left
         wait(helpers)  # before anything the helpers write is used, or an error leaves here
     for f in helpers:
-        f.result()
+        if not f.cancelled():
+            f.result()
 
 
 _local = threading.local()
