@@ -13,9 +13,9 @@ gather the road inputs, actuate (kernels/actuators.py: lag, semi-active Woodbury
 update), integrate, accumulate. Per interval the driver accumulates the means of
 seat acceleration^2 and front/rear tire deflection^2 (the signals of eqs. 22-24),
 actuator power and effort, and counts suspension-travel-limit hits and tire
-lift-offs (static + dynamic tire force < 0); then it writes the reward, the episode
-flags and counters, the other named outputs of :mod:`halfcar_env.kernels.layout` and
-the observation (kernels/sensors.py) in the same compiled call, each in the dtype the
+lift-offs (static + dynamic tire force < 0); then kernels/outputs.py writes the reward,
+the episode flags and counters, the other named outputs of :mod:`halfcar_env.kernels.layout`
+and the observation (kernels/sensors.py) in the same compiled call, each in the dtype the
 envs hand out, and returns how many lanes ended: the envs' Python reads no row of it
 to learn whether anything ended, and converts nothing (measured: ~10 us a step at
 1024 lanes, where every such read misses the caches the kernel has just swept).
@@ -55,7 +55,6 @@ from .layout import (
     ACC_TIRE_REAR2,
     C_CMAX,
     C_CMIN,
-    C_DT,
     C_ETA,
     C_FMAX,
     C_KTF,
@@ -67,14 +66,8 @@ from .layout import (
     C_NM,
     C_NSUB,
     C_PER_LANE,
-    C_REWARD,
     C_SEMI,
-    C_TERM,
     C_VEH,
-    COUNT_HITS,
-    COUNT_LIFTOFFS,
-    FLAG_TERMINATED,
-    FLAG_TRUNCATED,
     LANE_K,
     LANE_NLEN,
     LANE_ROAD,
@@ -86,18 +79,8 @@ from .layout import (
     N_STATE,
     N_VEH,
     NL_ON,
-    OUT_COST,
-    OUT_HITS,
-    OUT_LIFTOFFS,
-    OUT_MEAN_ACC2,
-    OUT_MEAN_POWER,
-    OUT_MEAN_TIRE_FRONT2,
-    OUT_MEAN_TIRE_REAR2,
-    OUT_REWARD_TERMS,
-    OUT_T,
     PHYS_KT,
     PHYS_NL,
-    REWARD_TERMS,
     ROW_ACC,
     ROW_ACT,
     ROW_C0,
@@ -109,16 +92,10 @@ from .layout import (
     ROW_PHYS,
     ROW_ROAD,
     ROW_X,
-    STEP_REWARD,
-    STEP_TERMS,
     V_F,
     V_R,
     V_S,
     V_T,
-    VEC_DAMPING,
-    VEC_FORCE,
-    VEC_REWARD_VECTOR,
-    VEC_STATE,
     X_F,
     X_R,
     X_S,
@@ -129,7 +106,8 @@ from .newmark import (
     _lane_step,
     _lane_step_nl,
 )
-from .sensors import observe, observe_block
+from .outputs import write_outputs
+from .sensors import observe
 
 __all__ = ["gather_states", "interval_parallel", "interval_serial", "reset_lanes", "set_coefficients", "set_physics"]
 
@@ -315,125 +293,6 @@ def _substep(B, d0, d1, s, semi, veh, nm, kt, nl, eta, lim):  # pragma: no cover
 
 
 @nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
-def _interval_results(B, nv, c):  # pragma: no cover - compiled
-    """Interval means in place of the sums, episode counters, reward terms and reward (rows
-    of B: a lane loop over B alone, so it vectorises)."""
-    W = LANES
-    inv = 1.0 / int(c[C_NSUB])
-    g_acc, g_f, g_r, g_u = c[C_REWARD], c[C_REWARD + 1], c[C_REWARD + 2], c[C_REWARD + 3]
-    A = ROW_ACC * W
-    for d in range(nv):
-        m_acc2 = B[A + ACC_ACC2 * W + d] * inv
-        m_ef2 = B[A + ACC_TIRE_FRONT2 * W + d] * inv
-        m_er2 = B[A + ACC_TIRE_REAR2 * W + d] * inv
-        m_eff = B[A + ACC_EFFORT * W + d] * inv
-        B[A + ACC_ACC2 * W + d] = m_acc2
-        B[A + ACC_TIRE_FRONT2 * W + d] = m_ef2
-        B[A + ACC_TIRE_REAR2 * W + d] = m_er2
-        B[A + ACC_EFFORT * W + d] = m_eff
-        B[A + ACC_POWER * W + d] = B[A + ACC_POWER * W + d] * inv
-        B[ROW_EPISODE * W + d] = B[ROW_EPISODE * W + d] + B[A + ACC_HITS * W + d]
-        B[(ROW_EPISODE + 1) * W + d] = B[(ROW_EPISODE + 1) * W + d] + B[A + ACC_LIFTOFFS * W + d]
-        r_acc, r_f, r_r, r_u = -g_acc * m_acc2, -g_f * m_ef2, -g_r * m_er2, -g_u * m_eff
-        B[STEP_TERMS * W + d] = r_acc
-        B[(STEP_TERMS + 1) * W + d] = r_f
-        B[(STEP_TERMS + 2) * W + d] = r_r
-        B[(STEP_TERMS + 3) * W + d] = r_u
-        B[STEP_REWARD * W + d] = r_acc + r_f + r_r + r_u
-
-
-@nb.njit(inline="always")
-def _copy_row(dst, lo, nv, B, r):  # pragma: no cover - compiled
-    """dst[lo:lo + nv] = row r of B (one store target: the loop vectorises)."""
-    o = r * LANES
-    for d in range(nv):
-        dst[lo + d] = B[o + d]
-
-
-@nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
-def _episode_flags(B, lo, nv, c, lanes, flags, out):  # pragma: no cover - compiled
-    """Advance the lanes' sample index; their episode flags and time; how many ended."""
-    W = LANES
-    n_sub = int(c[C_NSUB])
-    dt = c[C_DT]
-    term = c[C_TERM] > 0.0
-    A = ROW_ACC * W
-    ended = 0
-    for d in range(nv):
-        i = lo + d
-        k = lanes[i, LANE_K] + n_sub
-        lanes[i, LANE_K] = k
-        truncated = k + n_sub > lanes[i, LANE_NLEN] - 1
-        terminated = term and B[A + ACC_HITS * W + d] + B[A + ACC_LIFTOFFS * W + d] > 0.0
-        flags[FLAG_TRUNCATED, i] = truncated
-        flags[FLAG_TERMINATED, i] = terminated
-        ended += 1 if (truncated or terminated) else 0
-        out[OUT_T, i] = k * dt
-    return ended
-
-
-@nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
-def _lane_vectors(B, lo, nv, c, vec):  # pragma: no cover - compiled
-    """vec[i] of the block's lanes: reward vector, actuator forces, damping, state."""
-    W = LANES
-    semi = c[C_SEMI] > 0.0
-    a, b = c[C_VEH + 7], c[C_VEH + 8]
-    A = ROW_ACC * W
-    for d in range(nv):
-        i = lo + d
-        vec[i, VEC_REWARD_VECTOR] = -B[A + ACC_ACC2 * W + d]  # the means (_interval_results)
-        vec[i, VEC_REWARD_VECTOR + 1] = -B[A + ACC_TIRE_FRONT2 * W + d]
-        vec[i, VEC_REWARD_VECTOR + 2] = -B[A + ACC_TIRE_REAR2 * W + d]
-        if semi:
-            cf, cr = B[ROW_ACT * W + d], B[(ROW_ACT + 1) * W + d]
-            vec[i, VEC_FORCE], vec[i, VEC_FORCE + 1] = damper_forces(B, d, cf, cr, a, b)
-            vec[i, VEC_DAMPING], vec[i, VEC_DAMPING + 1] = cf, cr
-        else:
-            vec[i, VEC_FORCE], vec[i, VEC_FORCE + 1] = B[ROW_ACT * W + d], B[(ROW_ACT + 1) * W + d]
-            vec[i, VEC_DAMPING] = B[(ROW_DAMP + 1) * W + d]  # the passive dampers
-            vec[i, VEC_DAMPING + 1] = B[(ROW_DAMP + 2) * W + d]
-        for j in range(10):
-            vec[i, VEC_STATE + j] = B[(ROW_X + j) * W + d]
-
-
-@nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
-def _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, reward, flags, counts, out,
-                   vec):  # pragma: no cover - compiled
-    """Interval means, rewards, flags, counters, per-lane vectors and observations of a
-    block; returns how many of its lanes ended (truncated or terminated).
-
-    The values are formed as rows of B first (loops over B alone, which vectorise), then
-    copied out one target array per loop. As one lane loop storing into all the output
-    arrays (any of which, to LLVM, may alias B or another) nothing vectorised and every
-    value was reloaded after each store: the outputs took 41 % of a serial step, against
-    ~27 % now (each removed in turn, side by side, 1024 lanes), with the same bits.
-    """
-    W = LANES
-    _interval_results(B, nv, c)
-    ended = _episode_flags(B, lo, nv, c, lanes, flags, out)
-    _copy_row(reward, lo, nv, B, STEP_REWARD)
-    for j in range(len(REWARD_TERMS)):
-        _copy_row(out[OUT_REWARD_TERMS + j], lo, nv, B, STEP_TERMS + j)
-    A = ROW_ACC
-    _copy_row(out[OUT_MEAN_ACC2], lo, nv, B, A + ACC_ACC2)
-    _copy_row(out[OUT_MEAN_TIRE_FRONT2], lo, nv, B, A + ACC_TIRE_FRONT2)
-    _copy_row(out[OUT_MEAN_TIRE_REAR2], lo, nv, B, A + ACC_TIRE_REAR2)
-    _copy_row(out[OUT_MEAN_POWER], lo, nv, B, A + ACC_POWER)
-    _copy_row(out[OUT_HITS], lo, nv, B, A + ACC_HITS)
-    _copy_row(out[OUT_LIFTOFFS], lo, nv, B, A + ACC_LIFTOFFS)
-    dt = c[C_DT]
-    cost, hits, lifts = out[OUT_COST], counts[COUNT_HITS], counts[COUNT_LIFTOFFS]
-    for d in range(nv):
-        cost[lo + d] = (B[(A + ACC_HITS) * W + d] + B[(A + ACC_LIFTOFFS) * W + d]) * dt
-    for d in range(nv):
-        hits[lo + d] = int(B[ROW_EPISODE * W + d])  # whole numbers held as float64 in B
-        lifts[lo + d] = int(B[(ROW_EPISODE + 1) * W + d])
-    _lane_vectors(B, lo, nv, c, vec)
-    observe_block(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs)
-    return ended
-
-
-@nb.njit(inline="always", fastmath=CONTROL_FASTMATH)
 def _begin(B, blk, c, lanes, actions, queue, slot_w, slot_r):  # pragma: no cover - compiled
     """Start a block's interval: push the commands, clear the sums; (lanes in the block, semi)."""
     W = LANES
@@ -464,7 +323,7 @@ def _block(B, blk, c, shared, own, lanes, vdt, ptab, actions, queue, slot_w, slo
     for s in range(int(c[C_NSUB])):
         _gather_road(B, blk, lo, nv, sh, ow, cap, lanes, s, sync, mode0, k0, last0)
         _substep(B, 0, nv, s, semi, veh, nm, kt, nl, eta, lim)
-    return _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, reward, flags, counts, out, vec)
+    return write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, reward, flags, counts, out, vec)
 
 
 @nb.njit(fastmath=CONTROL_FASTMATH)
@@ -484,7 +343,7 @@ def _block_per_lane(B, blk, c, shared, own, lanes, vdt, ptab, actions, queue, sl
         for d in range(nv):
             veh, kt, nl = _lane_constants(B, d)
             _substep(B, d, d + 1, s, semi, veh, nm, kt, nl, eta, lim)
-    return _write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, reward, flags, counts, out, vec)
+    return write_outputs(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs, reward, flags, counts, out, vec)
 
 
 @nb.njit(inline="always")

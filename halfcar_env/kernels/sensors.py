@@ -128,12 +128,9 @@ def observe_block(B, blk, lo, nv, c, shared, own, lanes, vdt, ptab, obs):  # pra
     comparison with the lane-by-lane version gave the same bits in every config).
     """
     W = LANES
-    if c[C_FULL] > 0.0:
+    if c[C_FULL] > 0.0:  # copies of state rows: lane by lane, as at a reset
         for d in range(nv):
-            for j in range(2 * N_DOF):
-                obs[lo + d, j] = _clip_obs(B[(ROW_X + j) * W + d])
-            for j in range(4):
-                obs[lo + d, 2 * N_DOF + j] = _clip_obs(B[(ROW_ROAD + j) * W + d])
+            write_obs(B, d, c, obs, lo + d)
         n0 = N_FULL_STATE
     else:
         a, b, inv = c[C_VEH + 7], c[C_VEH + 8], _inverse_scales(c)
