@@ -1,6 +1,6 @@
 """Side-by-side throughput of HalfCarRoad-v0 against Gymnasium's reference envs.
 
-    .venv/bin/python benchmarks/bench_env.py [--rounds 5] [--num-envs 1024]
+    .venv/bin/python benchmarks/bench_env.py [--rounds 5] [--vector-rounds 5] [--num-envs 1024]
 
 (a) single env: ``gym.make("HalfCarRoad-v0")`` vs ``gym.make("Pendulum-v1")`` steps/s,
     both including their resets at episode ends (HalfCarRoad: a new 300 m road,
@@ -27,7 +27,8 @@
     CartPole-v1 through ``make_vec_env`` with the same PPO settings (``--sb3``).
 
 Both sides of a ratio run in this process, interleaved round by round (the machine
-may be shared); each figure is the median over rounds. Actions are pre-drawn.
+may be shared); each figure is the median over rounds (in (b), of the ratio between a
+HalfCarRoad run and the CartPole run just before it). Actions are pre-drawn.
 """
 
 from __future__ import annotations
@@ -162,6 +163,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--num-envs", type=int, default=1024)
+    ap.add_argument("--vector-rounds", type=int, default=5, help="rounds of (b), each HalfCarRoad run paired "
+                    "with a CartPole run")
     ap.add_argument("--sb3", action="store_true", help="also (d): SB3 PPO end-to-end (needs the rl extra)")
     ap.add_argument("--sb3-steps", type=int, default=20_000)
     args = ap.parse_args()
@@ -209,29 +212,41 @@ def main() -> None:
     run_vector(fixed, a_vec, 50)
     run_vector(cart, a_cp, 50)
     run_vector(banked, a_vec, 50)  # builds the bank (once per process)
-    keys = ("cart", "clean", "fixed", "fresh", "fresh_clean", "fresh_pf", "fresh_pf_clean", "bank", "bank_clean")
-    samples: dict[str, list[float]] = {k: [] for k in keys}
-    for _ in range(max(1, args.rounds // 2)):
-        samples["cart"].append(run_vector(cart, a_cp, 2000)[0])
-        for name, env in (("fixed", fixed), ("fresh", fresh), ("fresh_pf", fresh_pf), ("bank", banked)):
+    # Each HalfCarRoad run has its own CartPole run just before it, and a figure is the median
+    # over rounds of the ratio within a pair: the host's speed drifts over seconds, and a
+    # CartPole run from another moment than its HalfCarRoad run measures the drift as well.
+    envs = {"fixed": fixed, "fresh": fresh, "fresh_pf": fresh_pf, "bank": banked}
+    ratios: dict[str, list[float]] = {k: [] for k in ("clean", "fixed", "fresh", "fresh_clean", "fresh_pf",
+                                                       "fresh_pf_clean", "bank", "bank_clean")}  # fmt: skip
+    rates: dict[str, list[float]] = {k: [] for k in ratios}
+    cart_rates: list[float] = []
+    for _ in range(args.vector_rounds):
+        for name, env in envs.items():
+            cp = run_vector(cart, a_cp, 2000)[0]
             full, clean = run_vector(env, a_vec, n_vec)
-            samples[name].append(full)
-            samples["clean" if name == "fixed" else name + "_clean"].append(clean)
-    med = {k: statistics.median(v) for k, v in samples.items()}
-    cp = med["cart"]
-    print(f"(b) vector env, {n} envs, env-steps/s (median of {max(1, args.rounds // 2)} rounds)")
-    print(f"    CartPoleVectorEnv                                  {cp:14,.0f}")
-    print(f"    HalfCarRoad, fixed road, steps without a reset     {med['clean']:14,.0f}   ratio {med['clean'] / cp:.2f}  (target >= 0.6)")
-    print(f"    HalfCarRoad, fixed road, whole episodes            {med['fixed']:14,.0f}   ratio {med['fixed'] / cp:.2f}")
-    print(f"    HalfCarRoad, fresh roads, steps without a reset    {med['fresh_clean']:14,.0f}   ratio {med['fresh_clean'] / cp:.2f}  (target >= 0.6)")
-    print(f"    HalfCarRoad, fresh roads, whole episodes           {med['fresh']:14,.0f}   ratio {med['fresh'] / cp:.2f}"
-          "  (target >= 0.5; batched synthesis at the reset)")
-    print(f"    ... road_prefetch=True, steps without a reset      {med['fresh_pf_clean']:14,.0f}   ratio {med['fresh_pf_clean'] / cp:.2f}"
-          "  (the next roads are synthesised beside the stepping)")
-    print(f"    ... road_prefetch=True, whole episodes             {med['fresh_pf']:14,.0f}   ratio {med['fresh_pf'] / cp:.2f}")
-    print(f"    ... road_bank={BANK}, steps without a reset        {med['bank_clean']:14,.0f}   ratio {med['bank_clean'] / cp:.2f}")
-    print(f"    ... road_bank={BANK}, whole episodes               {med['bank']:14,.0f}   ratio {med['bank'] / cp:.2f}"
-          "  (episodes cut from a bank of pre-synthesised roads)")
+            cart_rates.append(cp)
+            for key, rate in ((name, full), ("clean" if name == "fixed" else name + "_clean", clean)):
+                rates[key].append(rate)
+                ratios[key].append(rate / cp)
+    cp = statistics.median(cart_rates)
+
+    def line(label: str, key: str, note: str = "") -> None:
+        r = ratios[key]
+        print(f"    {label:50s} {statistics.median(rates[key]):12,.0f}   ratio {statistics.median(r):.2f} "
+              f"[{min(r):.2f}-{max(r):.2f}]{note}")
+
+    print(f"(b) vector env, {n} envs, env-steps/s: median over {args.vector_rounds} rounds of the ratio to the "
+          f"CartPole run just before [range]")
+    print(f"    {'CartPoleVectorEnv':50s} {cp:12,.0f}")
+    line("HalfCarRoad, fixed road, steps without a reset", "clean", "  (target >= 0.6)")
+    line("HalfCarRoad, fixed road, whole episodes", "fixed")
+    line("HalfCarRoad, fresh roads, steps without a reset", "fresh_clean", "  (target >= 0.6)")
+    line("HalfCarRoad, fresh roads, whole episodes", "fresh", "  (target >= 0.5; batched synthesis at the reset)")
+    line("... road_prefetch=True, steps without a reset", "fresh_pf_clean",
+         "  (the next roads are synthesised beside the stepping)")
+    line("... road_prefetch=True, whole episodes", "fresh_pf")
+    line(f"... road_bank={BANK}, steps without a reset", "bank_clean")
+    line(f"... road_bank={BANK}, whole episodes", "bank", "  (episodes cut from a bank of pre-synthesised roads)")
     ser, par = (1e6 * c for c in fixed._batch._chooser.cost)
     print(f"    kernel wall time per step: serial {ser:.0f} us, parallel {par:.0f} us (medians of recent calls; "
           f"the cheaper runs)")
