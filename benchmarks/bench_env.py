@@ -168,6 +168,9 @@ def main() -> None:
     ap.add_argument("--sb3", action="store_true", help="also (d): SB3 PPO end-to-end (needs the rl extra)")
     ap.add_argument("--sb3-steps", type=int, default=20_000)
     args = ap.parse_args()
+    for name in ("rounds", "vector_rounds", "num_envs"):
+        if getattr(args, name) < 1:
+            ap.error(f"--{name.replace('_', '-')} must be >= 1, got {getattr(args, name)}")
     rng = np.random.default_rng(0)
 
     # ---- (a) single env
