@@ -115,7 +115,7 @@ ACC_EFFORT: Final[int] = ACC_NAMES.index("effort")
 ACC_HITS: Final[int] = ACC_NAMES.index("hits")
 ACC_LIFTOFFS: Final[int] = ACC_NAMES.index("liftoffs")
 ROW_EPISODE: Final[int] = ROW_ACC + N_ACC  # 2: episode counts (travel-limit hits, lift-offs)
-# The step's outputs as rows, before they are copied out of the block (kernels/interval.py
+# The step's outputs as rows, before they are copied out of the block (kernels/outputs.py
 # writes them in lane loops over B alone, which vectorise, and then copies the rows to the
 # output arrays): the sensor observation, the weighted reward terms and the reward.
 ROW_STEP: Final[int] = ROW_EPISODE + 2
