@@ -2,8 +2,10 @@
 
 Numba's own cache checks only the file that defines a kernel; the control kernels
 inline the Newmark update of another file. ``halfcar_env.util.numba_cache`` stamps
-every kernel with all of ``kernels/``. These tests prove it on a copy of the package
-with a warm cache, in fresh processes (``NUMBA_DEBUG_CACHE`` says what was loaded).
+every kernel with all of ``kernels/``. These tests prove it on copies of the package
+with a warm cache, in fresh processes (``NUMBA_DEBUG_CACHE`` says what was loaded): one
+cold compile, then the two edits' recompiles side by side (4.5 min for the pair, against
+9 min when each test compiled its own copy twice in turn).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import shutil
 import subprocess
 import sys
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pytest
@@ -34,15 +37,26 @@ print("RESULT " + json.dumps({"f": f.tolist(), "rewards": rewards, "file": hc.__
 """
 
 
-def run_probe(root: Path) -> tuple[dict, str]:
-    env = {**os.environ, "PYTHONPATH": str(root), "NUMBA_DEBUG_CACHE": "1"}
-    res = subprocess.run([sys.executable, "-c", PROBE], cwd=root, env=env, capture_output=True, text=True,
-                         timeout=600)  # fmt: skip
-    assert res.returncode == 0, res.stderr[-3000:]
-    line = next(ln for ln in res.stdout.splitlines() if ln.startswith("RESULT "))
+def _probe_env(root: Path) -> dict[str, str]:
+    return {**os.environ, "PYTHONPATH": str(root), "NUMBA_DEBUG_CACHE": "1"}
+
+
+def _start_probe(root: Path) -> subprocess.Popen[str]:
+    return subprocess.Popen([sys.executable, "-c", PROBE], cwd=root, env=_probe_env(root), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)  # fmt: skip
+
+
+def _probe_result(proc: subprocess.Popen[str], root: Path) -> tuple[dict, str]:
+    stdout, stderr = proc.communicate(timeout=900)
+    assert proc.returncode == 0, stderr[-3000:]
+    line = next(ln for ln in stdout.splitlines() if ln.startswith("RESULT "))
     out = json.loads(line[len("RESULT "):])
     assert Path(out["file"]).resolve().is_relative_to(root.resolve()), "the probe must import the copy"
-    return out, res.stdout
+    return out, stdout
+
+
+def run_probe(root: Path) -> tuple[dict, str]:
+    return _probe_result(_start_probe(root), root)
 
 
 def loaded_from_cache(log: str, kernel: str) -> bool:
@@ -55,38 +69,69 @@ def edit(path: Path, old: str, new: str) -> None:
     path.write_text(src.replace(old, new))
 
 
-@pytest.fixture()
-def package_copy(tmp_path: Path) -> Path:
-    shutil.copytree(PACKAGE, tmp_path / "halfcar_env", ignore=shutil.ignore_patterns("__pycache__"))
-    return tmp_path
+class CacheRuns(NamedTuple):
+    """The probe's results and logs on the package copies, before and after the edits."""
+
+    base: dict  # first run of the copy: compiles and caches
+    again: dict  # second run: from the cache
+    again_log: str
+    copied_log: str  # a copy of the warm copy (cache included), unedited: from the cache too
+    newmark: dict  # the first copy after an edit of kernels/newmark.py
+    newmark_log: str
+    layout: dict  # the second copy after an edit of kernels/layout.py
+    layout_log: str
 
 
-@pytest.mark.slow
-def test_newmark_change_reaches_population_and_control_kernels(package_copy: Path) -> None:
-    base, _ = run_probe(package_copy)  # compiles and caches
-    again, log = run_probe(package_copy)
-    assert again == base
-    assert loaded_from_cache(log, "interval_serial") and loaded_from_cache(log, "_population_rms_kernel")
+@pytest.fixture(scope="module")
+def cache_runs(tmp_path_factory: pytest.TempPathFactory) -> CacheRuns:
+    """One cold compile, then the two edits' recompiles side by side (each ~2 min on one core)."""
+    first = tmp_path_factory.mktemp("newmark")
+    shutil.copytree(PACKAGE, first / "halfcar_env", ignore=shutil.ignore_patterns("__pycache__"))
+    base, _ = run_probe(first)
+    again, again_log = run_probe(first)
+    # the warm copy copied with its cache (copytree keeps the files' mtimes, which numba's index checks)
+    second = tmp_path_factory.mktemp("layout")
+    shutil.copytree(first / "halfcar_env", second / "halfcar_env")
+    _, copied_log = run_probe(second)
     # a changed tire-force factor inside the shared Newmark update (kernels/newmark.py)
-    edit(package_copy / "halfcar_env" / "kernels" / "newmark.py",
+    edit(first / "halfcar_env" / "kernels" / "newmark.py",
          "R_f = m_tf * p_f - f_front + c_tf * q_f + F_tf", "R_f = m_tf * p_f - f_front + c_tf * q_f + 1.25 * F_tf")
-    changed, log = run_probe(package_copy)
-    assert not loaded_from_cache(log, "interval_serial"), "the control kernel ran stale compiled code"
-    assert not np.allclose(changed["f"], base["f"], rtol=1e-6), "evaluate_designs did not see the change"
-    assert not np.allclose(changed["rewards"], base["rewards"], rtol=1e-6), "the env step did not see the change"
-
-
-@pytest.mark.slow
-def test_layout_change_recompiles_and_runs(package_copy: Path) -> None:
-    base, _ = run_probe(package_copy)
     # fewer lanes per block and spare rows in the control block: every offset moves
-    layout = package_copy / "halfcar_env" / "kernels" / "layout.py"
+    layout = second / "halfcar_env" / "kernels" / "layout.py"
     edit(layout, "LANES: Final[int] = 16", "LANES: Final[int] = 8")
     edit(layout, "CONTROL_ROWS: Final[int] = ROW_PHYS + N_PHYS", "CONTROL_ROWS: Final[int] = ROW_PHYS + N_PHYS + 3")
-    moved, log = run_probe(package_copy)
-    assert not loaded_from_cache(log, "interval_serial") and not loaded_from_cache(log, "_population_rms_kernel")
-    np.testing.assert_allclose(moved["f"], base["f"], rtol=1e-9)
-    np.testing.assert_allclose(moved["rewards"], base["rewards"], rtol=1e-9)
+    procs = [_start_probe(first), _start_probe(second)]
+    try:
+        (newmark, newmark_log), (moved, layout_log) = (_probe_result(p, r) for p, r in zip(procs, (first, second)))
+    finally:
+        for p in procs:
+            if p.returncode is None:  # a failure left it running
+                p.kill()
+                p.communicate()
+    return CacheRuns(base, again, again_log, copied_log, newmark, newmark_log, moved, layout_log)
+
+
+@pytest.mark.slow
+def test_newmark_change_reaches_population_and_control_kernels(cache_runs: CacheRuns) -> None:
+    r = cache_runs
+    assert r.again == r.base
+    assert loaded_from_cache(r.again_log, "interval_serial")
+    assert loaded_from_cache(r.again_log, "_population_rms_kernel")
+    assert not loaded_from_cache(r.newmark_log, "interval_serial"), "the control kernel ran stale compiled code"
+    assert not np.allclose(r.newmark["f"], r.base["f"], rtol=1e-6), "evaluate_designs did not see the change"
+    assert not np.allclose(r.newmark["rewards"], r.base["rewards"], rtol=1e-6), "the env step did not see the change"
+
+
+@pytest.mark.slow
+def test_layout_change_recompiles_and_runs(cache_runs: CacheRuns) -> None:
+    r = cache_runs
+    # the copy's cache was fresh before the edit, so a kernel not loaded after it was recompiled because of it
+    assert loaded_from_cache(r.copied_log, "interval_serial")
+    assert loaded_from_cache(r.copied_log, "_population_rms_kernel")
+    assert not loaded_from_cache(r.layout_log, "interval_serial")
+    assert not loaded_from_cache(r.layout_log, "_population_rms_kernel")
+    np.testing.assert_allclose(r.layout["f"], r.base["f"], rtol=1e-9)
+    np.testing.assert_allclose(r.layout["rewards"], r.base["rewards"], rtol=1e-9)
 
 
 def _add(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
