@@ -12,6 +12,7 @@ import halfcar_env as hc
 from halfcar_env.envs.config import EnvConfig
 from halfcar_env.envs.observations import observation_layout
 from halfcar_env.envs.rewards import reward_terms
+from halfcar_env.envs.single import HalfCarRoadEnv
 from halfcar_env.kernels import backend as L
 from halfcar_env.kernels import interval, newmark
 from halfcar_env.kernels import layout as C
@@ -472,6 +473,28 @@ def test_step_fresh_false_reuses_the_scalar_outputs_with_the_same_values() -> No
             assert all(x is y for x, y in zip(scalars, kept))
             assert got.obs is not kept_obs and got.vec is not kept_vec
         kept, kept_obs, kept_vec = scalars, got.obs, got.vec
+
+
+def test_strided_actions_step_as_contiguous_ones_without_another_build() -> None:
+    """A strided (n, 2) action array (columns of a wider batch) steps to the same bits as its
+    contiguous copy, and through the step kernel's one build for C-contiguous actions: a
+    second build would cost the user a ~2 min compile on first use."""
+    wide = np.random.default_rng(5).uniform(-1, 1, (4, 3, 4))
+    strided_b, _ = make_batch(3)
+    contiguous_b, _ = make_batch(3)
+    for a in wide:
+        strided = a[:, ::2]
+        assert not strided.flags.c_contiguous
+        got, want = strided_b.step(strided), contiguous_b.step(np.ascontiguousarray(strided))
+        for f in L.StepResult._fields:
+            np.testing.assert_array_equal(getattr(got, f), getattr(want, f))
+    env = HalfCarRoadEnv(road_seed=0)
+    env.reset(seed=0)
+    env.step(np.array([[0.2, 9.9, -0.4]])[0, ::2])  # a strided 1-D action of the single env
+    actions_arg = 7  # interval_serial(blocks, consts, shared, own, lanes, vdt, ptab, actions, ...)
+    for kernel in (interval.interval_serial, interval.interval_parallel):
+        layouts = {sig[actions_arg].layout for sig in kernel.signatures}
+        assert layouts <= {"C"}, f"{kernel.__name__} was compiled for actions of layout {layouts}"
 
 
 def test_both_builds_count_the_lanes_that_end() -> None:

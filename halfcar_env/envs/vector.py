@@ -364,7 +364,7 @@ class HalfCarRoadVectorEnv(VectorEnv):
         assert batch is not None
         if not batch.loaded:
             raise RuntimeError("call reset() before step()")
-        res = batch.step(np.ascontiguousarray(a))
+        res = batch.step(a)
         values = self._step_values(res)
         terminated, truncated = res.flags[_TERMINATED], res.flags[_TRUNCATED]
         if not res.ended and not self._pending_any:  # no sub-env resets: every one reports every key

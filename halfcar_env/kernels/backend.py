@@ -361,6 +361,9 @@ class LaneBatch:
         (before any state changes).
         """
         n = self.n_lanes
+        # the kernels are compiled for C-contiguous actions: a strided array (a column of a
+        # user's batch) would compile a second build of the step kernel, ~2 min
+        actions = np.ascontiguousarray(actions)
         obs, vec = np.empty((n, self.obs_dim), dtype=np.float32), np.empty((n, N_VEC))
         reward, flags, counts, out_rows, out = self._scalar_outputs() if not fresh else _scalar_outputs(n)
         chooser = self._chooser
