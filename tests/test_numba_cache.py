@@ -4,8 +4,8 @@ Numba's own cache checks only the file that defines a kernel; the control kernel
 inline the Newmark update of another file. ``halfcar_env.util.numba_cache`` stamps
 every kernel with all of ``kernels/``. These tests prove it on copies of the package
 with a warm cache, in fresh processes (``NUMBA_DEBUG_CACHE`` says what was loaded): one
-cold compile, then the two edits' recompiles side by side (4.5 min for the pair, against
-9 min when each test compiled its own copy twice in turn).
+cold compile, then the two edits' recompiles side by side (4.6 min for the pair, against
+9.1 min when each test compiled its own copy twice in turn).
 """
 
 from __future__ import annotations
@@ -75,7 +75,8 @@ class CacheRuns(NamedTuple):
     base: dict  # first run of the copy: compiles and caches
     again: dict  # second run: from the cache
     again_log: str
-    copied_log: str  # a copy of the warm copy (cache included), unedited: from the cache too
+    copied: dict  # a copy of the warm copy (cache included), unedited: from the cache too
+    copied_log: str
     newmark: dict  # the first copy after an edit of kernels/newmark.py
     newmark_log: str
     layout: dict  # the second copy after an edit of kernels/layout.py
@@ -92,7 +93,7 @@ def cache_runs(tmp_path_factory: pytest.TempPathFactory) -> CacheRuns:
     # the warm copy copied with its cache (copytree keeps the files' mtimes, which numba's index checks)
     second = tmp_path_factory.mktemp("layout")
     shutil.copytree(first / "halfcar_env", second / "halfcar_env")
-    _, copied_log = run_probe(second)
+    copied, copied_log = run_probe(second)
     # a changed tire-force factor inside the shared Newmark update (kernels/newmark.py)
     edit(first / "halfcar_env" / "kernels" / "newmark.py",
          "R_f = m_tf * p_f - f_front + c_tf * q_f + F_tf", "R_f = m_tf * p_f - f_front + c_tf * q_f + 1.25 * F_tf")
@@ -108,7 +109,7 @@ def cache_runs(tmp_path_factory: pytest.TempPathFactory) -> CacheRuns:
             if p.returncode is None:  # a failure left it running
                 p.kill()
                 p.communicate()
-    return CacheRuns(base, again, again_log, copied_log, newmark, newmark_log, moved, layout_log)
+    return CacheRuns(base, again, again_log, copied, copied_log, newmark, newmark_log, moved, layout_log)
 
 
 @pytest.mark.slow
@@ -126,6 +127,7 @@ def test_newmark_change_reaches_population_and_control_kernels(cache_runs: Cache
 def test_layout_change_recompiles_and_runs(cache_runs: CacheRuns) -> None:
     r = cache_runs
     # the copy's cache was fresh before the edit, so a kernel not loaded after it was recompiled because of it
+    assert (r.copied["f"], r.copied["rewards"]) == (r.base["f"], r.base["rewards"])  # "file" differs
     assert loaded_from_cache(r.copied_log, "interval_serial")
     assert loaded_from_cache(r.copied_log, "_population_rms_kernel")
     assert not loaded_from_cache(r.layout_log, "interval_serial")
