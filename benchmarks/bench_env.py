@@ -219,8 +219,7 @@ def main() -> None:
     # over rounds of the ratio within a pair: the host's speed drifts over seconds, and a
     # CartPole run from another moment than its HalfCarRoad run measures the drift as well.
     envs = {"fixed": fixed, "fresh": fresh, "fresh_pf": fresh_pf, "bank": banked}
-    ratios: dict[str, list[float]] = {k: [] for k in ("clean", "fixed", "fresh", "fresh_clean", "fresh_pf",
-                                                       "fresh_pf_clean", "bank", "bank_clean")}  # fmt: skip
+    ratios: dict[str, list[float]] = {k: [] for name in envs for k in (name, name + "_clean")}
     rates: dict[str, list[float]] = {k: [] for k in ratios}
     cart_rates: list[float] = []
     for _ in range(args.vector_rounds):
@@ -228,7 +227,7 @@ def main() -> None:
             cp = run_vector(cart, a_cp, 2000)[0]
             full, clean = run_vector(env, a_vec, n_vec)
             cart_rates.append(cp)
-            for key, rate in ((name, full), ("clean" if name == "fixed" else name + "_clean", clean)):
+            for key, rate in ((name, full), (name + "_clean", clean)):
                 rates[key].append(rate)
                 ratios[key].append(rate / cp)
     cp = statistics.median(cart_rates)
@@ -241,7 +240,7 @@ def main() -> None:
     print(f"(b) vector env, {n} envs, env-steps/s: median over {args.vector_rounds} rounds of the ratio to the "
           f"CartPole run just before [range]")
     print(f"    {'CartPoleVectorEnv':50s} {cp:12,.0f}")
-    line("HalfCarRoad, fixed road, steps without a reset", "clean", "  (target >= 0.6)")
+    line("HalfCarRoad, fixed road, steps without a reset", "fixed_clean", "  (target >= 0.6)")
     line("HalfCarRoad, fixed road, whole episodes", "fixed")
     line("HalfCarRoad, fresh roads, steps without a reset", "fresh_clean", "  (target >= 0.6)")
     line("HalfCarRoad, fresh roads, whole episodes", "fresh", "  (target >= 0.5; batched synthesis at the reset)")
