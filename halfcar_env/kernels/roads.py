@@ -3,8 +3,8 @@
 ``sample_iso_roads(seeds, ...)`` gives, for every integer seed, exactly the wheel inputs
 of ``Road.iso8608(classes, segment_length, seed=seed).sample_table(speed, dt,
 wheelbase, dtype=np.float32)`` (bit for bit: both synthesise through road/eq3.py, whose
-transforms give a row the same bits whatever the batch, and the Hermite arithmetic
-here is road/profile.py's), without building ``Road`` objects. The work splits into
+transforms give a row the same bits whatever the batch, and the Hermite pieces are
+road/profile.py's hermite_factors and hermite_value), without building ``Road`` objects. The work splits into
 
 * what does not depend on the seed, computed once and cached: per segment the
   harmonics, twiddles and carrier of eq. (3) (:class:`~halfcar_env.road.eq3.Eq3Segment`)
@@ -51,7 +51,7 @@ from ..road.iso8608 import (
     check_min_length,
     check_segment_lengths,
 )
-from ..road.profile import LEVELS, MAX_SAMPLES
+from ..road.profile import LEVELS, MAX_SAMPLES, hermite_factors, hermite_value
 from ..util.memory import check_memory
 from ..util.numba_cache import cached_njit
 from ..util.pcg64 import seed_words, uniform_streams
@@ -160,7 +160,7 @@ class SamplingPlan:
     (eq. (20)). ``node[w, k]`` is the Hermite interval (the last node <= x, clipped to
     [0, m - 2], as ``road.profile._hermite_kernel`` finds it); ``th[w, k]`` its (t, h):
     the position in the interval, clipped to [0, 1], and the interval's length, from
-    which the kernels form road.profile._hermite_kernel's factors by its expressions
+    which the kernels form the factors by road.profile.hermite_factors, as a Road does
     (:func:`_factors`); ``flat`` marks x < 0 or x > L (zero slope: flat lead-in and
     run-out). 0.6 MB on the paper road, shared by all roads of the layout.
     """
@@ -259,29 +259,10 @@ def _join_segment(sums, ends, carrier, n_grid, q, g0, nodes, c0):  # pragma: no 
 
 @nb.njit(inline="always")
 def _factors(th, k):  # pragma: no cover - compiled
-    """Factors of sample k's cubic Hermite y(t) = a0 y0 + a1 m0 + a2 y1 + a3 m1 (h00,
-    h10 h, h01, h11 h) and of its x-derivative s = d0 (y0 - y1) / h + d1 m0 + d3 m1,
-    by road.profile._hermite_kernel's expressions (the same IEEE operations: the same
-    bits). Formed per sample, so a block's 16 roads share them; loading 8 precomputed
-    factors cost more memory traffic than forming them."""
-    t = th[k, 0]
-    h = th[k, 1]
-    t2 = t * t
-    t3 = t2 * t
-    return (2.0 * t3 - 3.0 * t2 + 1.0, (t3 - 2.0 * t2 + t) * h, 3.0 * t2 - 2.0 * t3, (t3 - t2) * h,
-            6.0 * t2 - 6.0 * t, 3.0 * t2 - 4.0 * t + 1.0, 3.0 * t2 - 2.0 * t, h)  # fmt: skip
-
-
-@nb.njit(inline="always")
-def _hermite(y0, y1, m0, m1, c8):  # pragma: no cover - compiled
-    """Height and slope of road.profile._hermite_kernel's cubic (factors c8, _factors), term by term:
-    the same rounding."""
-    a0, a1, a2, a3, d0, d1, d3, h = c8  # _factors
-    y = a0 * y0 + a1 * m0
-    y += a2 * y1 + a3 * m1
-    s = d0 * (y0 - y1) / h + d1 * m0
-    s += d3 * m1
-    return y, s
+    """road.profile.hermite_factors of sample k (its (t, h) in th). Formed per sample, so a
+    block's 16 roads share them; loading 8 precomputed factors cost more memory traffic
+    than forming them."""
+    return hermite_factors(th[k, 0], th[k, 1])
 
 
 @cached_njit(noalias=True)
@@ -296,7 +277,7 @@ def _tile_block(ys, ss, node, th, flat, scale, out, c, b, k0, k1):  # pragma: no
         flat_k = flat[k]
         c8 = _factors(th, k)  # scalars, formed once before the 16-lane loop
         for i in range(LANES):
-            y, s = _hermite(ys[j, i], ys[j + 1, i], ss[j, i], ss[j + 1, i], c8)
+            y, s = hermite_value(ys[j, i], ys[j + 1, i], ss[j, i], ss[j + 1, i], c8)
             out[b, k, c, i] = y
             out[b, k, c + 1, i] = scale * (0.0 if flat_k else s)
 
@@ -311,7 +292,7 @@ def _tile_lanes(ys, ss, node, th, flat, scale, out, c, blk, lane, k0, k1, tmp): 
         flat_k = flat[k]
         c8 = _factors(th, k)
         for i in range(n_roads):
-            y, s = _hermite(ys[j, i], ys[j + 1, i], ss[j, i], ss[j + 1, i], c8)
+            y, s = hermite_value(ys[j, i], ys[j + 1, i], ss[j, i], ss[j + 1, i], c8)
             tmp[0, i] = y
             tmp[1, i] = scale * (0.0 if flat_k else s)
         for i in range(n_roads):
@@ -327,7 +308,7 @@ def _tile_road(ys, ss, node, th, flat, scale, out, c, blk, lane, k0, k1):  # pra
         for k in range(k0, k1):
             j = node[k]
             c8 = _factors(th, k)
-            y, s = _hermite(ys[j, i], ys[j + 1, i], ss[j, i], ss[j + 1, i], c8)
+            y, s = hermite_value(ys[j, i], ys[j + 1, i], ss[j, i], ss[j + 1, i], c8)
             out[b, k, c, d] = y
             out[b, k, c + 1, d] = scale * (0.0 if flat[k] else s)
 

@@ -22,6 +22,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
@@ -58,6 +59,32 @@ def _readonly(a: ArrayLike) -> NDArray[np.float64]:
     return arr
 
 
+@nb.njit(inline="always")
+def hermite_factors(t, h):  # pragma: no cover - compiled
+    """Factors of the cubic Hermite piece at position t in [0, 1] of an interval of length h:
+    y = a0 y0 + a1 m0 + a2 y1 + a3 m1 (the basis h00, h10 h, h01, h11 h) and its
+    x-derivative s = d0 (y0 - y1) / h + d1 m0 + d3 m1; returned as (a0, a1, a2, a3, d0,
+    d1, d3, h). Every road evaluator forms them here (a Road, the vector env's batched
+    tables in kernels/roads.py, which forms them once per sample for 16 roads), so all
+    give the same bits."""
+    t2 = t * t
+    t3 = t2 * t
+    return (2.0 * t3 - 3.0 * t2 + 1.0, (t3 - 2.0 * t2 + t) * h, 3.0 * t2 - 2.0 * t3, (t3 - t2) * h,
+            6.0 * t2 - 6.0 * t, 3.0 * t2 - 4.0 * t + 1.0, 3.0 * t2 - 2.0 * t, h)  # fmt: skip
+
+
+@nb.njit(inline="always")
+def hermite_value(y0, y1, m0, m1, c8):  # pragma: no cover - compiled
+    """(height, slope) of the cubic Hermite piece through (y0, m0), (y1, m1) with the
+    factors c8 of :func:`hermite_factors`, term by term in this order (its rounding)."""
+    a0, a1, a2, a3, d0, d1, d3, h = c8
+    y = a0 * y0 + a1 * m0
+    y += a2 * y1 + a3 * m1
+    s = d0 * (y0 - y1) / h + d1 * m0
+    s += d3 * m1
+    return y, s
+
+
 @cached_njit()
 def _hermite_kernel(xn, yn, sn, x, scale, y_out, s_out):  # pragma: no cover - compiled
     """Cubic Hermite height and ``scale`` * slope at every x (the one evaluator of a Road).
@@ -84,16 +111,7 @@ def _hermite_kernel(xn, yn, sn, x, scale, y_out, s_out):  # pragma: no cover - c
         j = min(i, m - 2)
         h = xn[j + 1] - xn[j]
         t = min(max((xk - xn[j]) / h, 0.0), 1.0)
-        t2 = t * t
-        t3 = t2 * t
-        y0, y1 = yn[j], yn[j + 1]
-        m0, m1 = sn[j], sn[j + 1]
-        # cubic Hermite basis h00, h10, h01, h11 ...
-        y = (2.0 * t3 - 3.0 * t2 + 1.0) * y0 + (t3 - 2.0 * t2 + t) * h * m0
-        y += (3.0 * t2 - 2.0 * t3) * y1 + (t3 - t2) * h * m1
-        # ... and the derivative of the same cubic with respect to x
-        s = (6.0 * t2 - 6.0 * t) * (y0 - y1) / h + (3.0 * t2 - 4.0 * t + 1.0) * m0
-        s += (3.0 * t2 - 2.0 * t) * m1
+        y, s = hermite_value(yn[j], yn[j + 1], sn[j], sn[j + 1], hermite_factors(t, h))
         if xk < 0.0 or xk > xn[m - 1]:
             s = 0.0
         y_out[k] = y
