@@ -164,3 +164,57 @@ def test_noalias_promise_reaches_llvm() -> None:
     assert np.array_equal(out_plain, out_promised)
     # three arrays: each one's meminfo, parent and data pointers gain the attribute
     assert _define_line(promised).count("noalias") >= _define_line(plain).count("noalias") + 3
+
+
+def _compiled_helpers(fn: object) -> set[object]:
+    """The njit-compiled functions that ``fn``'s code names as globals, transitively (what a
+    kernel may inline from other modules)."""
+    from numba.core.registry import CPUDispatcher
+
+    seen: set[object] = set()
+    todo = [fn]
+    while todo:
+        py = todo.pop().py_func  # type: ignore[attr-defined]
+        codes, names = [py.__code__], set()
+        while codes:  # the function's code and any nested code objects
+            code = codes.pop()
+            names.update(code.co_names)
+            codes.extend(c for c in code.co_consts if hasattr(c, "co_names"))
+        for name in names:
+            helper = py.__globals__.get(name)
+            if isinstance(helper, CPUDispatcher) and helper not in seen:
+                seen.add(helper)
+                todo.append(helper)
+    return seen
+
+
+def test_cache_stamp_covers_every_module_a_cached_kernel_inlines() -> None:
+    """Every compiled helper a cached kernel reaches is defined in its own file or in one of
+    the files that stamp the cache: a helper from an unlisted module (road/profile.py's
+    Hermite pieces before it was listed) would keep old compiled code after an edit."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    from numba.core.registry import CPUDispatcher
+
+    import halfcar_env
+    from halfcar_env.util.numba_cache import _dependency_files
+
+    stamped = {f.resolve() for f in _dependency_files()}
+    kernels = []
+    for info in pkgutil.walk_packages(halfcar_env.__path__, "halfcar_env."):
+        module = importlib.import_module(info.name)
+        kernels += [v for v in vars(module).values() if isinstance(v, CPUDispatcher)
+                    and v.py_func.__module__ == module.__name__ and type(v._cache).__name__ != "NullCache"]  # fmt: skip
+    assert len(kernels) >= 20, "the package's cached kernels were not found"
+    unstamped = set()
+    for kernel in kernels:
+        own = Path(inspect.getfile(kernel.py_func)).resolve()
+        for helper in _compiled_helpers(kernel):
+            src = Path(inspect.getfile(helper.py_func)).resolve()
+            if src != own and src not in stamped:
+                unstamped.add(f"{kernel.py_func.__qualname__} -> {helper.py_func.__module__}.{helper.py_func.__qualname__}")
+    assert not unstamped, f"cached kernels inline helpers from files outside the cache stamp: {sorted(unstamped)}"
+    reached = {Path(inspect.getfile(h.py_func)).resolve() for k in kernels for h in _compiled_helpers(k)}
+    assert PACKAGE / "road" / "profile.py" in reached, "kernels/roads.py inlines road/profile.py's Hermite pieces"

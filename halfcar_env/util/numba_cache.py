@@ -5,9 +5,11 @@ file that defines it. The control kernels inline the Newmark update and read the
 lane layout from other modules, so with plain ``cache=True`` a change there would
 keep running the old compiled code (or crash on a changed layout). This module
 registers cache locators that stamp every halfcar_env kernel with the hash of its
-own file **and of every module in** :mod:`halfcar_env.kernels` (plus this one and
-road/eq3.py, whose eq. (3) node formula kernels/roads.py inlines): a change to any
-kernel source or layout constant recompiles every cached kernel.
+own file **and of every module in** :mod:`halfcar_env.kernels` (plus this one, and the
+two road modules whose compiled helpers kernels/roads.py inlines: road/eq3.py's eq. (3)
+node formula and road/profile.py's Hermite pieces): a change to any kernel source or
+layout constant recompiles every cached kernel (tests/test_numba_cache.py finds every
+compiled helper a cached kernel reaches and checks that its file is in the list).
 Functions outside the package keep numba's own locators.
 
 :func:`cached_njit` is the decorator every compiled module of the package uses. If
@@ -34,8 +36,9 @@ _KERNEL_DIR = _PACKAGE_DIR / "kernels"
 
 
 def _dependency_files() -> list[Path]:
-    """Every source a cached kernel may depend on: kernels/*.py, road/eq3.py and this module."""
-    return sorted(_KERNEL_DIR.glob("*.py")) + [_PACKAGE_DIR / "road" / "eq3.py", Path(__file__).resolve()]
+    """Every source a cached kernel may depend on: kernels/*.py, road/eq3.py, road/profile.py and this module."""
+    road = _PACKAGE_DIR / "road"
+    return sorted(_KERNEL_DIR.glob("*.py")) + [road / "eq3.py", road / "profile.py", Path(__file__).resolve()]
 
 
 @functools.cache
