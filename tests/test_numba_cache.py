@@ -199,8 +199,10 @@ def test_cache_stamp_covers_every_module_a_cached_kernel_inlines() -> None:
     from numba.core.registry import CPUDispatcher
 
     import halfcar_env
-    from halfcar_env.util.numba_cache import _dependency_files
+    from halfcar_env.util.numba_cache import _dependency_files, cache_available
 
+    if not cache_available():
+        pytest.skip("this numba compiles without the on-disk cache: there is no stamp to check")
     stamped = {f.resolve() for f in _dependency_files()}
     kernels = []
     for info in pkgutil.walk_packages(halfcar_env.__path__, "halfcar_env."):
