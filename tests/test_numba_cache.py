@@ -190,8 +190,8 @@ def _compiled_helpers(fn: object) -> set[object]:
 
 def test_cache_stamp_covers_every_module_a_cached_kernel_inlines() -> None:
     """Every compiled helper a cached kernel reaches is defined in its own file or in one of
-    the files that stamp the cache: a helper from an unlisted module (road/profile.py's
-    Hermite pieces before it was listed) would keep old compiled code after an edit."""
+    the files that stamp the cache: a helper from an unlisted module (the Hermite pieces
+    kernels/roads.py inlines, before their module was listed) would keep old compiled code after an edit."""
     import importlib
     import inspect
     import pkgutil
@@ -219,4 +219,4 @@ def test_cache_stamp_covers_every_module_a_cached_kernel_inlines() -> None:
                 unstamped.add(f"{kernel.py_func.__qualname__} -> {helper.py_func.__module__}.{helper.py_func.__qualname__}")
     assert not unstamped, f"cached kernels inline helpers from files outside the cache stamp: {sorted(unstamped)}"
     reached = {Path(inspect.getfile(h.py_func)).resolve() for k in kernels for h in _compiled_helpers(k)}
-    assert PACKAGE / "road" / "profile.py" in reached, "kernels/roads.py inlines road/profile.py's Hermite pieces"
+    assert PACKAGE / "road" / "hermite.py" in reached, "kernels/roads.py inlines road/hermite.py's Hermite pieces"

@@ -4,7 +4,7 @@
 of ``Road.iso8608(classes, segment_length, seed=seed).sample_table(speed, dt,
 wheelbase, dtype=np.float32)`` (bit for bit: both synthesise through road/eq3.py, whose
 transforms give a row the same bits whatever the batch, and the Hermite pieces are
-road/profile.py's hermite_factors and hermite_value), without building ``Road`` objects. The work splits into
+road/hermite.py's hermite_factors and hermite_value), without building ``Road`` objects. The work splits into
 
 * what does not depend on the seed, computed once and cached: per segment the
   harmonics, twiddles and carrier of eq. (3) (:class:`~halfcar_env.road.eq3.Eq3Segment`)
@@ -42,6 +42,7 @@ from numpy.typing import NDArray
 
 from ..params import DT_RANGE, SPEED_RANGE
 from ..road.eq3 import Eq3Buffers, Eq3Segment, eq3_segment, grid_value, segment_sums
+from ..road.hermite import hermite_factors, hermite_value
 from ..road.iso8608 import (
     DEFAULT_BAND,
     ISO8608_LIMITS,
@@ -51,7 +52,7 @@ from ..road.iso8608 import (
     check_min_length,
     check_segment_lengths,
 )
-from ..road.profile import LEVELS, MAX_SAMPLES, hermite_factors, hermite_value
+from ..road.profile import LEVELS, MAX_SAMPLES
 from ..util.memory import check_memory
 from ..util.numba_cache import cached_njit
 from ..util.pcg64 import seed_words, uniform_streams
@@ -158,9 +159,9 @@ class SamplingPlan:
 
     Row 0 is the front wheel at x = v k dt, row 1 the rear wheel a wheelbase behind
     (eq. (20)). ``node[w, k]`` is the Hermite interval (the last node <= x, clipped to
-    [0, m - 2], as ``road.profile._hermite_kernel`` finds it); ``th[w, k]`` its (t, h):
+    [0, m - 2], as ``road.hermite.hermite_kernel`` finds it); ``th[w, k]`` its (t, h):
     the position in the interval, clipped to [0, 1], and the interval's length, from
-    which the kernels form the factors by road.profile.hermite_factors, as a Road does
+    which the kernels form the factors by road.hermite.hermite_factors, as a Road does
     (:func:`_factors`); ``flat`` marks x < 0 or x > L (zero slope: flat lead-in and
     run-out). 0.6 MB on the paper road, shared by all roads of the layout.
     """
@@ -259,7 +260,7 @@ def _join_segment(sums, ends, carrier, n_grid, q, g0, nodes, c0):  # pragma: no 
 
 @nb.njit(inline="always")
 def _factors(th, k):  # pragma: no cover - compiled
-    """road.profile.hermite_factors of sample k (its (t, h) in th). Formed per sample, so a
+    """road.hermite.hermite_factors of sample k (its (t, h) in th). Formed per sample, so a
     block's 16 roads share them; loading 8 precomputed factors cost more memory traffic
     than forming them."""
     return hermite_factors(th[k, 0], th[k, 1])

@@ -22,16 +22,15 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 
 from ..params import DT_RANGE
-from ..util.numba_cache import cached_njit
 from ..util.validate import positive, real
 from .csv import HEIGHT_RANGE, LENGTH_RANGE, MIN_SPACING, read_profile, write_profile
 from .eq3 import segment_nodes, synthesise_segment
+from .hermite import hermite_kernel
 from .iso8608 import (
     DEFAULT_BAND,
     ISO8608_LIMITS,
@@ -57,65 +56,6 @@ def _readonly(a: ArrayLike) -> NDArray[np.float64]:
     arr = np.array(a, dtype=np.float64)  # private copy: never freeze a caller's array
     arr.flags.writeable = False
     return arr
-
-
-@nb.njit(inline="always")
-def hermite_factors(t, h):  # pragma: no cover - compiled
-    """Factors of the cubic Hermite piece at position t in [0, 1] of an interval of length h:
-    y = a0 y0 + a1 m0 + a2 y1 + a3 m1 (the basis h00, h10 h, h01, h11 h) and its
-    x-derivative s = d0 (y0 - y1) / h + d1 m0 + d3 m1; returned as (a0, a1, a2, a3, d0,
-    d1, d3, h). Every road evaluator forms them here (a Road, the vector env's batched
-    tables in kernels/roads.py, which forms them once per sample for 16 roads), so all
-    give the same bits."""
-    t2 = t * t
-    t3 = t2 * t
-    return (2.0 * t3 - 3.0 * t2 + 1.0, (t3 - 2.0 * t2 + t) * h, 3.0 * t2 - 2.0 * t3, (t3 - t2) * h,
-            6.0 * t2 - 6.0 * t, 3.0 * t2 - 4.0 * t + 1.0, 3.0 * t2 - 2.0 * t, h)  # fmt: skip
-
-
-@nb.njit(inline="always")
-def hermite_value(y0, y1, m0, m1, c8):  # pragma: no cover - compiled
-    """(height, slope) of the cubic Hermite piece through (y0, m0), (y1, m1) with the
-    factors c8 of :func:`hermite_factors`, term by term in this order (its rounding)."""
-    a0, a1, a2, a3, d0, d1, d3, h = c8
-    y = a0 * y0 + a1 * m0
-    y += a2 * y1 + a3 * m1
-    s = d0 * (y0 - y1) / h + d1 * m0
-    s += d3 * m1
-    return y, s
-
-
-@cached_njit()
-def _hermite_kernel(xn, yn, sn, x, scale, y_out, s_out):  # pragma: no cover - compiled
-    """Cubic Hermite height and ``scale`` * slope at every x (the one evaluator of a Road).
-
-    A moving node index serves slowly increasing x (time sampling) in O(n); a step
-    back or a jump of more than 8 nodes restarts with a binary search. Pinning t to [0, 1] makes x < 0 return y_0
-    and x > L return y_L exactly, with zero slope there (flat lead-in / run-out).
-    """
-    m = xn.shape[0]
-    i = 0
-    for k in range(x.shape[0]):
-        xk = x[k]
-        if k == 0 or xk < x[k - 1] or (i + 8 < m and xn[i + 8] <= xk):  # bisect: last node <= xk
-            lo, hi = 0, m - 1
-            while lo < hi:
-                mid = (lo + hi + 1) // 2
-                if xn[mid] <= xk:
-                    lo = mid
-                else:
-                    hi = mid - 1
-            i = lo
-        while i + 1 < m and xn[i + 1] <= xk:
-            i += 1
-        j = min(i, m - 2)
-        h = xn[j + 1] - xn[j]
-        t = min(max((xk - xn[j]) / h, 0.0), 1.0)
-        y, s = hermite_value(yn[j], yn[j + 1], sn[j], sn[j + 1], hermite_factors(t, h))
-        if xk < 0.0 or xk > xn[m - 1]:
-            s = 0.0
-        y_out[k] = y
-        s_out[k] = scale * s
 
 
 @dataclass(frozen=True, eq=False)
@@ -265,7 +205,7 @@ class Road:
         xf = np.ascontiguousarray(xa.ravel())
         y = np.empty_like(xf)
         s = np.empty_like(xf)
-        _hermite_kernel(self.x_nodes, self.y_nodes, self.dydx_nodes, xf, 1.0, y, s)
+        hermite_kernel(self.x_nodes, self.y_nodes, self.dydx_nodes, xf, 1.0, y, s)
         return y.reshape(xa.shape), s.reshape(xa.shape)
 
     def height(self, x: ArrayLike) -> NDArray[np.float64]:
@@ -370,9 +310,9 @@ class Road:
             v = c  # a constant profile takes the constant-speed path: the same numbers, bit for bit
         x_front = v * (np.arange(n_steps, dtype=np.float64) * step)
         xn, yn, sn = self.x_nodes, self.y_nodes, self.dydx_nodes
-        _hermite_kernel(xn, yn, sn, x_front, v, out[:n_steps, 0], out[:n_steps, 1])
+        hermite_kernel(xn, yn, sn, x_front, v, out[:n_steps, 0], out[:n_steps, 1])
         # eq. (20): the rear wheel lags by wheelbase / v; dz_R/dt = v dy/dx (NOTES item 3)
-        _hermite_kernel(xn, yn, sn, x_front - wb, v, out[:n_steps, 2], out[:n_steps, 3])
+        hermite_kernel(xn, yn, sn, x_front - wb, v, out[:n_steps, 2], out[:n_steps, 3])
         return out[:n_steps]
 
     def _profile_table(

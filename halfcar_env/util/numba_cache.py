@@ -7,7 +7,7 @@ keep running the old compiled code (or crash on a changed layout). This module
 registers cache locators that stamp every halfcar_env kernel with the hash of its
 own file **and of every module in** :mod:`halfcar_env.kernels` (plus this one, and the
 two road modules whose compiled helpers kernels/roads.py inlines: road/eq3.py's eq. (3)
-node formula and road/profile.py's Hermite pieces): a change to any kernel source or
+node formula and road/hermite.py's Hermite pieces): a change to any kernel source or
 layout constant recompiles every cached kernel (tests/test_numba_cache.py finds every
 compiled helper a cached kernel reaches and checks that its file is in the list).
 Functions outside the package keep numba's own locators.
@@ -36,9 +36,9 @@ _KERNEL_DIR = _PACKAGE_DIR / "kernels"
 
 
 def _dependency_files() -> list[Path]:
-    """Every source a cached kernel may depend on: kernels/*.py, road/eq3.py, road/profile.py and this module."""
+    """Every source a cached kernel may depend on: kernels/*.py, road/eq3.py, road/hermite.py and this module."""
     road = _PACKAGE_DIR / "road"
-    return sorted(_KERNEL_DIR.glob("*.py")) + [road / "eq3.py", road / "profile.py", Path(__file__).resolve()]
+    return sorted(_KERNEL_DIR.glob("*.py")) + [road / "eq3.py", road / "hermite.py", Path(__file__).resolve()]
 
 
 @functools.cache
