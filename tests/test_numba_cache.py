@@ -2,7 +2,7 @@
 
 Numba's own cache checks only the file that defines a kernel; the control kernels
 inline the Newmark update of another file. ``halfcar_env.util.numba_cache`` stamps
-every kernel with all of ``kernels/``. These tests prove it on copies of the package
+every kernel with all of ``kernels/`` and the road modules they inline. These tests prove it on copies of the package
 with a warm cache, in fresh processes (``NUMBA_DEBUG_CACHE`` says what was loaded): one
 cold compile, then the two edits' recompiles side by side (4.6 min for the pair, against
 9.1 min when each test compiled its own copy twice in turn).
@@ -210,13 +210,13 @@ def test_cache_stamp_covers_every_module_a_cached_kernel_inlines() -> None:
         kernels += [v for v in vars(module).values() if isinstance(v, CPUDispatcher)
                     and v.py_func.__module__ == module.__name__ and type(v._cache).__name__ != "NullCache"]  # fmt: skip
     assert len(kernels) >= 20, "the package's cached kernels were not found"
-    unstamped = set()
+    unstamped, reached = set(), set()
     for kernel in kernels:
         own = Path(inspect.getfile(kernel.py_func)).resolve()
         for helper in _compiled_helpers(kernel):
             src = Path(inspect.getfile(helper.py_func)).resolve()
+            reached.add(src)
             if src != own and src not in stamped:
                 unstamped.add(f"{kernel.py_func.__qualname__} -> {helper.py_func.__module__}.{helper.py_func.__qualname__}")
     assert not unstamped, f"cached kernels inline helpers from files outside the cache stamp: {sorted(unstamped)}"
-    reached = {Path(inspect.getfile(h.py_func)).resolve() for k in kernels for h in _compiled_helpers(k)}
     assert PACKAGE / "road" / "hermite.py" in reached, "kernels/roads.py inlines road/hermite.py's Hermite pieces"
