@@ -5,6 +5,7 @@
 
 * :mod:`.problem`    the vectorised pymoo Problem over the env's design mode
 * :mod:`.study`      NSGA-II with the paper's settings, the per-generation recorder
+* :mod:`.operators`  pymoo's tournament, duplicate check and optimum, a population at a time
 * :mod:`.checkpoint` atomic pickled checkpoints and resume checks
 * :mod:`.report`, :mod:`.compare`, :mod:`.figures`  outputs beside the paper's Table 3
 * :mod:`.run`        the command line

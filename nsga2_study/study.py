@@ -6,7 +6,8 @@ Algorithm (section 5 and NOTES item 6): pymoo's ``NSGA2`` with population 200,
 probability 0.1, as in Deb's NSGA-II). The paper gives no distribution indices, so
 pymoo's defaults are used: SBX eta = 15, PM eta = 20; everything else (binary
 tournament on rank and crowding, rank-and-crowding survival, duplicate elimination,
-random initial sampling) is pymoo's NSGA2 default too.
+random initial sampling) is pymoo's NSGA2 default too, the tournament, the duplicate
+check and the optimum computed a population at a time (:mod:`nsga2_study.operators`).
 
 Hypervolume (``hypervolume.csv``): objectives are divided by those of
 ``halfcar_env.DEFAULT_DESIGN`` (the centre of the design box) on the same road, and
@@ -32,13 +33,16 @@ import numpy as np
 from numpy.typing import NDArray
 from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.core.callback import Callback
+from pymoo.core.duplicate import DefaultDuplicateElimination
 from pymoo.indicators.hv import HV
 from pymoo.operators.crossover.sbx import SBX
 from pymoo.operators.mutation.pm import PM
+from pymoo.operators.selection.tournament import TournamentSelection
 
 import halfcar_env as hc
 
 from .archive import HypervolumeArchive
+from .operators import StudyNSGA2, binary_tournament, decision_matrix, objectives
 from .problem import HalfCarDesignProblem, StudySettings, evaluate_chunk
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -70,12 +74,17 @@ HV_COLUMNS = (
 
 
 def make_algorithm(settings: StudySettings) -> NSGA2:
-    """pymoo NSGA-II with the paper's probabilities and pymoo's default eta values."""
-    return NSGA2(
+    """pymoo NSGA-II with the paper's probabilities and pymoo's default eta values.
+
+    The selection, the duplicate check and the optimum are pymoo's defaults, read a
+    whole population at a time (:mod:`nsga2_study.operators`: the same results, faster).
+    """
+    return StudyNSGA2(
         pop_size=settings.pop_size,
+        selection=TournamentSelection(func_comp=binary_tournament),  # NSGA2's default tournament
         crossover=SBX(prob=CROSSOVER_PROB),  # eta: pymoo default (15)
         mutation=PM(prob=1.0, prob_var=MUTATION_PROB_VAR),  # eta: pymoo default (20)
-        eliminate_duplicates=True,
+        eliminate_duplicates=DefaultDuplicateElimination(func=decision_matrix),  # NSGA2's default (True)
     )
 
 
@@ -107,9 +116,10 @@ class GenerationRecorder(Callback):
         t0 = time.perf_counter()
         gen = int(algorithm.n_iter)
         opt = algorithm.opt
-        F = opt.get("F")
+        F = objectives(opt)
         # members of the first front created in this generation: the archive's news
-        self.archive.add(gen, F[opt.get("n_gen") == gen] / self.scale)
+        born = np.array([ind.data.get("n_gen") for ind in opt])
+        self.archive.add(gen, F[born == gen] / self.scale)
         hv_pop = float(self.indicator(F / self.scale))
         lo = F.min(axis=0)
         self.partial.append((gen, int(algorithm.evaluator.n_eval), hv_pop, int(len(F)),
