@@ -30,7 +30,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 import yaml
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from halfcar_env.envs.config import ACTUATORS, EnvConfig
 from halfcar_env.envs.observations import observation_layout
@@ -113,7 +113,7 @@ class Controller(ABC):
     actuators: tuple[str, ...] = ACTUATORS
     observation: str | None = None
     privileged: bool = False
-    description: ClassVar[str] = ""
+    description: str = ""
 
     def __init__(self) -> None:
         self.context = ControlContext()
@@ -208,7 +208,8 @@ def measure(observation: NDArray[np.floating], info: Mapping[str, Any], ctx: Con
     obs = np.asarray(observation, dtype=np.float64)
     if ctx.config.observation == "full_state":
         return _from_state(obs[:10], ctx.config.params)
-    names, scales = ctx.observation_names, ctx.observation_scales
+    names: tuple[str, ...] = ctx.observation_names
+    scales: ArrayLike = ctx.observation_scales
     if not names:  # a hand-made context: the env's documented default layout
         names, scales = observation_layout(ctx.config.observation, 0)
     idx = [names.index(n) for n in ("body_velocity_front", "body_velocity_rear",

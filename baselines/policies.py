@@ -232,7 +232,7 @@ def _load_learned(algo: str, path: Path) -> tuple[Any, Any, dict[str, Any], Path
         run = locate_run(algo, path)
     except ValueError as exc:
         raise PolicyError(f"{algo}: {exc}") from None
-    Algo = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
+    Algo: Any = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
     try:
         model = Algo.load(run.model, device="cpu")
     except Exception as exc:  # any failure to unpickle or rebuild means a corrupt or foreign file

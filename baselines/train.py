@@ -241,7 +241,9 @@ def _train_files(cfg: TrainConfig, out: Path, *, progress_bar: bool, tensorboard
     if norm is not None:
         venv = VecNormalize(venv, gamma=float(hp.get("gamma", 0.99)), **norm)
     Algo = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[cfg.algo]
-    kwargs = _algo_kwargs(cfg.algo, hp, venv.action_space.shape[0])
+    action_shape = venv.action_space.shape
+    assert action_shape is not None  # the env's Box
+    kwargs = _algo_kwargs(cfg.algo, hp, action_shape[0])
     tb = str(out / "tensorboard") if tensorboard else None
     model = Algo(hp.get("policy", "MlpPolicy"), venv, seed=cfg.seed, verbose=verbose,
                  tensorboard_log=tb, device="cpu", **kwargs)  # fmt: skip

@@ -201,11 +201,11 @@ class StudyRun:
 
     @property
     def problem(self) -> HalfCarDesignProblem:
-        return self.algorithm.problem  # type: ignore[no-any-return]
+        return self.algorithm.problem
 
     @property
     def recorder(self) -> GenerationRecorder:
-        return self.algorithm.callback  # type: ignore[no-any-return]
+        return self.algorithm.callback
 
     @property
     def generation(self) -> int:
