@@ -22,7 +22,9 @@ against pymoo's own and a whole study against pymoo's default operators):
   every generation) reads the constraint violations and ranks once per individual.
 
 No new behaviour: an input these do not cover (a tournament type other than NSGA2's,
-individuals without a crowding distance) is handed to pymoo's own function.
+individuals without a crowding distance, an empty population) is handed to pymoo's own
+function. A checkpoint of a study run before this module (pymoo's plain ``NSGA2``)
+resumes on pymoo's operators, with the same numbers.
 """
 
 from __future__ import annotations
@@ -56,9 +58,10 @@ def _violations(pop: Any) -> NDArray[np.float64]:
     return np.array([ind.CV[0] for ind in pop], dtype=np.float64)
 
 
-def _winner(a: NDArray[np.int64], b: NDArray[np.int64], a_wins: ArrayLike, b_wins: ArrayLike) -> NDArray[np.int64]:
-    """a where a wins, b where b wins, -1 where neither does (a tie)."""
-    return np.where(a_wins, a, np.where(b_wins, b, -1))
+def _winner(a: NDArray[np.int64], b: NDArray[np.int64], a_wins: ArrayLike,
+            b_wins: ArrayLike) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:  # fmt: skip
+    """(a where a wins, else b; whether either won): a tie is the second's False."""
+    return np.where(a_wins, a, b), np.logical_or(a_wins, b_wins)
 
 
 def binary_tournament(pop: Any, P: NDArray[np.int64], algorithm: Any, **kwargs: Any) -> NDArray[np.int64]:
@@ -75,7 +78,7 @@ def binary_tournament(pop: Any, P: NDArray[np.int64], algorithm: Any, **kwargs: 
     """
     crowding = [ind.data.get("crowding") for ind in pop]
     if P.ndim != 2 or P.shape[1] != 2 or algorithm.tournament_type != "comp_by_dom_and_crowding" \
-            or any(c is None for c in crowding):  # fmt: skip
+            or not crowding or any(c is None for c in crowding):  # fmt: skip
         return nsga2.binary_tournament(pop, P, algorithm, **kwargs)  # pymoo's own (and its errors)
     a, b = P[:, 0], P[:, 1]
     cv = _violations(pop)
@@ -84,13 +87,15 @@ def binary_tournament(pop: Any, P: NDArray[np.int64], algorithm: Any, **kwargs: 
     cv_a, cv_b = cv[a], cv[b]
     a_better = (f[a] < f[b]).any(axis=1)  # Dominator.get_relation: better somewhere, worse nowhere
     b_better = (f[b] < f[a]).any(axis=1)
-    by_cv = _winner(a, b, cv_a < cv_b, cv_a > cv_b)
-    by_dominance = _winner(a, b, a_better & ~b_better, b_better & ~a_better)
-    by_crowding = _winner(a, b, cd[a] > cd[b], cd[a] < cd[b])
-    winner = np.where((cv_a > 0.0) | (cv_b > 0.0), by_cv, np.where(by_dominance >= 0, by_dominance, by_crowding))
+    cv_win, cv_decided = _winner(a, b, cv_a < cv_b, cv_a > cv_b)
+    dom_win, dom_decided = _winner(a, b, a_better & ~b_better, b_better & ~a_better)
+    cd_win, cd_decided = _winner(a, b, cd[a] > cd[b], cd[a] < cd[b])
+    infeasible = (cv_a > 0.0) | (cv_b > 0.0)
+    winner = np.where(infeasible, cv_win, np.where(dom_decided, dom_win, cd_win))
+    decided = np.where(infeasible, cv_decided, dom_decided | cd_decided)
     S = winner.astype(np.float64)
     random_state = algorithm.random_state
-    for i in np.flatnonzero(winner < 0):  # ties, in order: one draw each, as pymoo's compare()
+    for i in np.flatnonzero(~decided):  # ties, in order: one draw each, as pymoo's compare()
         S[i] = random_state.choice([a[i], b[i]])
     return S[:, None].astype(int, copy=False)
 
