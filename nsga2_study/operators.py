@@ -37,7 +37,7 @@ from numpy.typing import ArrayLike, NDArray
 from pymoo.algorithms.moo import nsga2
 from pymoo.algorithms.moo.nsga2 import NSGA2
 
-__all__ = ["StudyNSGA2", "binary_tournament", "decision_matrix", "objectives"]
+__all__ = ["StudyNSGA2", "binary_tournament", "data_column", "decision_matrix", "objectives"]
 
 _X = attrgetter("X")
 _F = attrgetter("F")
@@ -51,6 +51,12 @@ def decision_matrix(pop: Any) -> NDArray[np.float64]:
 def objectives(pop: Any) -> NDArray[np.float64]:
     """(n, n_obj): the objectives of ``pop``, as ``pop.get("F")``."""
     return np.array(list(map(_F, pop)))
+
+
+def data_column(pop: Any, key: str) -> list[Any]:
+    """Each individual's ``data[key]`` (None where missing), as ``pop.get(key, to_numpy=False)``
+    for a key that is not an ``Individual`` attribute (rank, crowding, n_gen)."""
+    return [ind.data.get(key) for ind in pop]
 
 
 def _violations(pop: Any) -> NDArray[np.float64]:
@@ -76,7 +82,7 @@ def binary_tournament(pop: Any, P: NDArray[np.int64], algorithm: Any, **kwargs: 
     * a tie at the deciding step: ``algorithm.random_state.choice([a, b])``, drawn in
       tournament order (the draws pymoo makes).
     """
-    crowding = [ind.data.get("crowding") for ind in pop]
+    crowding = data_column(pop, "crowding")
     if P.ndim != 2 or P.shape[1] != 2 or algorithm.tournament_type != "comp_by_dom_and_crowding" \
             or not crowding or any(c is None for c in crowding):  # fmt: skip
         return nsga2.binary_tournament(pop, P, algorithm, **kwargs)  # pymoo's own (and its errors)
@@ -110,4 +116,4 @@ class StudyNSGA2(NSGA2):
         if not np.any(cv <= eps):  # has_feasible(pop): no FEAS = CV <= cv_eps anywhere
             self.opt = pop[[np.argmin(cv)]]
         else:
-            self.opt = pop[np.array([ind.data.get("rank") for ind in pop]) == 0]
+            self.opt = pop[np.array(data_column(pop, "rank")) == 0]

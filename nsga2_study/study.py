@@ -42,7 +42,7 @@ from pymoo.operators.selection.tournament import TournamentSelection
 import halfcar_env as hc
 
 from .archive import HypervolumeArchive
-from .operators import StudyNSGA2, binary_tournament, decision_matrix, objectives
+from .operators import StudyNSGA2, binary_tournament, data_column, decision_matrix, objectives
 from .problem import HalfCarDesignProblem, StudySettings, evaluate_chunk
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -118,7 +118,7 @@ class GenerationRecorder(Callback):
         opt = algorithm.opt
         F = objectives(opt)
         # members of the first front created in this generation: the archive's news
-        born = np.array([ind.data.get("n_gen") for ind in opt])
+        born = np.array(data_column(opt, "n_gen"))
         self.archive.add(gen, F[born == gen] / self.scale)
         hv_pop = float(self.indicator(F / self.scale))
         lo = F.min(axis=0)

@@ -25,7 +25,7 @@ from pymoo.operators.crossover.sbx import SBX
 from pymoo.operators.mutation.pm import PM
 
 from nsga2_study.checkpoint import CHECKPOINT_NAME, load_checkpoint, save_checkpoint
-from nsga2_study.operators import StudyNSGA2, binary_tournament, decision_matrix, objectives
+from nsga2_study.operators import StudyNSGA2, binary_tournament, data_column, decision_matrix, objectives
 from nsga2_study.problem import StudySettings
 from nsga2_study.study import CROSSOVER_PROB, MUTATION_PROB_VAR, StudyRun, make_algorithm, run_generations
 
@@ -47,6 +47,27 @@ def _population(seed: int, n: int, infeasible: float) -> Population:
     for ind in pop[rng.random(n) < 0.2]:
         ind.config = {**ind.config, "cv_eps": 0.5}
     return pop
+
+
+def _on_plain_nsga2(run: StudyRun) -> StudyRun:
+    """``run`` with its algorithm replaced by pymoo's plain NSGA2 (the study's settings,
+    pymoo's default selection, duplicate check and optimum), set up as StudyRun.fresh does."""
+    settings_ = run.settings
+    plain = NSGA2(pop_size=settings_.pop_size, crossover=SBX(prob=CROSSOVER_PROB),
+                  mutation=PM(prob=1.0, prob_var=MUTATION_PROB_VAR), eliminate_duplicates=True)  # fmt: skip
+    plain.setup(run.problem, termination=("n_gen", settings_.generations), seed=settings_.seed,
+                callback=copy.deepcopy(run.recorder), verbose=False)  # fmt: skip
+    run.algorithm = plain
+    return run
+
+
+def _optima(pop: Population) -> tuple[list[int], list[int]]:
+    """The individuals (by id) StudyNSGA2's and pymoo's NSGA2's _set_optimum pick from ``pop``."""
+    ours, theirs = StudyNSGA2(pop_size=len(pop)), NSGA2(pop_size=len(pop))
+    ours.pop = theirs.pop = pop
+    ours._set_optimum()
+    theirs._set_optimum()
+    return [id(ind) for ind in ours.opt], [id(ind) for ind in theirs.opt]
 
 
 def _algorithm(seed: int) -> SimpleNamespace:
@@ -87,12 +108,10 @@ def test_optimum_and_columns_are_pymoos(infeasible: float, ranked: bool) -> None
             del ind.data["rank"]
     np.testing.assert_array_equal(decision_matrix(pop), default_attr(pop))
     np.testing.assert_array_equal(objectives(pop), pop.get("F"))
-    ours, theirs = StudyNSGA2(pop_size=50), NSGA2(pop_size=50)
-    ours.pop, theirs.pop = pop, pop
-    ours._set_optimum()
-    theirs._set_optimum()
-    assert [id(ind) for ind in ours.opt] == [id(ind) for ind in theirs.opt]
-    assert len(ours.opt) >= 1
+    assert data_column(pop, "rank") == list(pop.get("rank", to_numpy=False))
+    ours, theirs = _optima(pop)
+    assert ours == theirs
+    assert len(ours) >= 1
 
 
 def test_a_study_equals_one_on_pymoos_default_operators() -> None:
@@ -100,12 +119,7 @@ def test_a_study_equals_one_on_pymoos_default_operators() -> None:
     NSGA2 with its default selection, duplicate check and optimum."""
     settings_ = StudySettings(pop_size=40, generations=20, seed=5)
     ours = StudyRun.fresh(settings_, hv_helper=False)
-    theirs = StudyRun.fresh(settings_, hv_helper=False)
-    plain = NSGA2(pop_size=settings_.pop_size, crossover=SBX(prob=CROSSOVER_PROB),
-                  mutation=PM(prob=1.0, prob_var=MUTATION_PROB_VAR), eliminate_duplicates=True)  # fmt: skip
-    plain.setup(theirs.problem, termination=("n_gen", settings_.generations), seed=settings_.seed,
-                callback=copy.deepcopy(theirs.recorder), verbose=False)  # fmt: skip
-    theirs.algorithm = plain
+    theirs = _on_plain_nsga2(StudyRun.fresh(settings_, hv_helper=False))
     assert type(ours.algorithm) is StudyNSGA2 and type(make_algorithm(settings_)) is StudyNSGA2
     run_generations(ours)
     run_generations(theirs)
@@ -123,12 +137,7 @@ def test_a_checkpoint_of_pymoos_plain_nsga2_resumes_to_the_same_study(tmp_path: 
     settings_ = StudySettings(pop_size=30, generations=16, seed=2)
     whole = StudyRun.fresh(settings_, hv_helper=False)
     run_generations(whole)
-    first = StudyRun.fresh(settings_, hv_helper=False)
-    plain = NSGA2(pop_size=settings_.pop_size, crossover=SBX(prob=CROSSOVER_PROB),
-                  mutation=PM(prob=1.0, prob_var=MUTATION_PROB_VAR), eliminate_duplicates=True)  # fmt: skip
-    plain.setup(first.problem, termination=("n_gen", settings_.generations), seed=settings_.seed,
-                callback=copy.deepcopy(first.recorder), verbose=False)  # fmt: skip
-    first.algorithm = plain
+    first = _on_plain_nsga2(StudyRun.fresh(settings_, hv_helper=False))
     first.settings = StudySettings(pop_size=30, generations=8, seed=2)  # stop half-way
     run_generations(first)
     path = tmp_path / CHECKPOINT_NAME
@@ -153,12 +162,9 @@ def test_optimum_counts_cv_eps_as_pymoo_does(eps_somewhere: bool) -> None:
     if eps_somewhere:
         pop[7].config = {**pop[7].config, "cv_eps": 0.5}  # CV 1.5 > 0.5: still infeasible
         pop[8].config = {**pop[8].config, "cv_eps": 0.5}  # CV 0.5 <= 0.5: feasible
-    ours, theirs = StudyNSGA2(pop_size=30), NSGA2(pop_size=30)
-    ours.pop = theirs.pop = pop
-    ours._set_optimum()
-    theirs._set_optimum()
-    assert [id(ind) for ind in ours.opt] == [id(ind) for ind in theirs.opt]
+    ours, theirs = _optima(pop)
+    assert ours == theirs
     if eps_somewhere:  # the first front
-        assert [id(ind) for ind in ours.opt] == [id(ind) for ind in pop if ind.data["rank"] == 0]
+        assert ours == [id(ind) for ind in pop if ind.data["rank"] == 0]
     else:  # the first individual with the smallest CV (0.5)
-        assert len(ours.opt) == 1 and ours.opt[0] is pop[0]
+        assert ours == [id(pop[0])]
