@@ -34,9 +34,11 @@ HalfCarRoad run and the CartPole run just before it). Actions are pre-drawn.
 from __future__ import annotations
 
 import argparse
+import functools
 import statistics
 import time
 from collections.abc import Callable
+from typing import Any
 
 import gymnasium as gym
 import numba as nb
@@ -114,7 +116,7 @@ def synthesis(rounds: int) -> None:
 
         batched()
         res = interleave(rounds, {"batched": batched, "per_road": per_road,
-                                  "threads": lambda b=batched: b(threads=nb.get_num_threads())})  # fmt: skip
+                                  "threads": functools.partial(batched, threads=nb.get_num_threads())})  # fmt: skip
         print(f"    {m:5d} roads: batched {res['batched']:7.0f} us, per road {res['per_road']:7.0f} us, "
               f"speed-up {res['per_road'] / res['batched']:.2f}x; batched on {nb.get_num_threads()} threads "
               f"(the vector env's resets of >= 32 roads) {res['threads']:7.0f} us")
@@ -130,9 +132,9 @@ def sb3(timesteps: int, rounds: int) -> None:
     from halfcar_env.sb3 import make_sb3_vec_env
 
     torch.set_num_threads(1)
-    kw = {"n_steps": 256, "batch_size": 256, "n_epochs": 4, "device": "cpu", "seed": 0, "verbose": 0}
+    kw: dict[str, Any] = {"n_steps": 256, "batch_size": 256, "n_epochs": 4, "device": "cpu", "seed": 0, "verbose": 0}
 
-    def run(make: Callable[[], object]) -> Callable[[], float]:
+    def run(make: Callable[[], Any]) -> Callable[[], float]:
         def go() -> float:
             model = PPO("MlpPolicy", make(), **kw)
             t = time.perf_counter()
@@ -223,9 +225,9 @@ def main() -> None:
     rates: dict[str, list[float]] = {k: [] for k in ratios}
     cart_rates: list[float] = []
     for _ in range(args.vector_rounds):
-        for name, env in envs.items():
+        for name, venv in envs.items():
             cp = run_vector(cart, a_cp, 2000)[0]
-            full, clean = run_vector(env, a_vec, n_vec)
+            full, clean = run_vector(venv, a_vec, n_vec)
             cart_rates.append(cp)
             for key, rate in ((name, full), (name + "_clean", clean)):
                 rates[key].append(rate)
@@ -249,7 +251,9 @@ def main() -> None:
     line("... road_prefetch=True, whole episodes", "fresh_pf")
     line(f"... road_bank={BANK}, steps without a reset", "bank_clean")
     line(f"... road_bank={BANK}, whole episodes", "bank", "  (episodes cut from a bank of pre-synthesised roads)")
-    ser, par = (1e6 * c for c in fixed._batch._chooser.cost)
+    chooser = None if fixed._batch is None else fixed._batch._chooser
+    assert chooser is not None, "the 1024-lane batch chooses its step kernel's build"
+    ser, par = (1e6 * c for c in chooser.cost)
     print(f"    kernel wall time per step: serial {ser:.0f} us, parallel {par:.0f} us (medians of recent calls; "
           f"the cheaper runs)")
     synthesis(args.rounds)

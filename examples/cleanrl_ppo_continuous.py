@@ -63,7 +63,7 @@ def make_env(env_id: str, gamma: float, segment_length: float) -> gym.Env:
     env = gym.wrappers.NormalizeObservation(env)
     env = gym.wrappers.TransformObservation(env, lambda obs: np.clip(obs, -10, 10), env.observation_space)
     env = gym.wrappers.NormalizeReward(env, gamma=gamma)
-    env = gym.wrappers.TransformReward(env, lambda reward: np.clip(reward, -10, 10))
+    env = gym.wrappers.TransformReward(env, lambda reward: float(np.clip(float(reward), -10, 10)))
     return env
 
 
@@ -85,7 +85,8 @@ class Agent(nn.Module):
     def get_value(self, x: torch.Tensor) -> torch.Tensor:
         return self.critic(x)
 
-    def get_action_and_value(self, x: torch.Tensor, action: torch.Tensor | None = None):  # type: ignore[no-untyped-def]
+    def get_action_and_value(self, x: torch.Tensor, action: torch.Tensor | None = None
+                             ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:  # fmt: skip
         mean = self.actor_mean(x)
         std = torch.exp(self.actor_logstd.expand_as(mean))
         probs = Normal(mean, std)
@@ -105,8 +106,9 @@ def main() -> float:
     envs = gym.vector.SyncVectorEnv([lambda: make_env(args.env_id, args.gamma, args.segment_length)
                                      for _ in range(args.num_envs)],
                                     autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)  # fmt: skip
-    obs_dim = int(np.prod(envs.single_observation_space.shape))
-    act_dim = int(np.prod(envs.single_action_space.shape))
+    obs_shape, act_shape = envs.single_observation_space.shape, envs.single_action_space.shape
+    assert obs_shape is not None and act_shape is not None, "Box spaces have shapes"
+    obs_dim, act_dim = int(np.prod(obs_shape)), int(np.prod(act_shape))
     agent = Agent(obs_dim, act_dim)
     optimizer = torch.optim.Adam(agent.parameters(), lr=args.learning_rate, eps=1e-5)
 
