@@ -43,7 +43,7 @@ from halfcar_env.params import DESIGN_NAMES, as_design_array
 from .controllers import Controller, Groundhook, Hybrid, Passive, Skyhook
 from .lqr import LQR, ContinuousLQR, PreviewLQR
 from .mpc import MPC
-from .runs import locate_run
+from .runs import ALGOS, algorithm_class, locate_run
 
 __all__ = ["CLASSICAL", "LEARNED", "LearnedPolicy", "PolicyError", "SeedGroup", "load_study_design", "make_policies",
            "make_policy"]
@@ -66,7 +66,7 @@ CLASSICAL: dict[str, Callable[[], Controller]] = {
     "lqr-ct": ContinuousLQR,
     "mpc": MPC,
 }
-LEARNED = ("ppo", "sac", "td3")
+LEARNED = ALGOS  # the learned policies: models of these algorithms
 STUDY = {"nsga2-knee": "knee", "nsga2-min-f1": "min-f1"}
 
 # Env kwargs that fix the observation/action spaces or their meaning: a learned
@@ -223,7 +223,6 @@ def _load_learned(algo: str, path: Path) -> tuple[Any, Any, dict[str, Any], Path
     """
     import pickle
 
-    import stable_baselines3 as sb3
     import torch
 
     torch.set_num_threads(1)  # one small MLP per step: threads cost more than they give
@@ -232,7 +231,7 @@ def _load_learned(algo: str, path: Path) -> tuple[Any, Any, dict[str, Any], Path
         run = locate_run(algo, path)
     except ValueError as exc:
         raise PolicyError(f"{algo}: {exc}") from None
-    Algo: Any = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
+    Algo = algorithm_class(algo)
     try:
         model = Algo.load(run.model, device="cpu")
     except Exception as exc:  # any failure to unpickle or rebuild means a corrupt or foreign file

@@ -25,7 +25,18 @@ import yaml
 
 from halfcar_env import ENV_ID
 
-__all__ = ["TrainingRun", "locate_run", "read_zoo_yaml"]
+__all__ = ["ALGOS", "TrainingRun", "algorithm_class", "locate_run", "read_zoo_yaml"]
+
+#: The stable-baselines3 algorithms a model is trained with (``baselines.train``) and scored as
+#: (``baselines.policies``).
+ALGOS = ("ppo", "sac", "td3")
+
+
+def algorithm_class(algo: str) -> Any:
+    """stable-baselines3's class of ``algo`` (one of :data:`ALGOS`), imported on first use."""
+    import stable_baselines3 as sb3
+
+    return {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
 
 
 @dataclass(frozen=True)

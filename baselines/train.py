@@ -41,8 +41,9 @@ from halfcar_env.util.lock import LOCK_NAME, OutputLock, OutputLockedError
 from halfcar_env.util.memory import check_memory
 from halfcar_env.util.validate import choice, integer
 
+from .runs import ALGOS, algorithm_class
+
 HYPERPARAM_DIR = Path(__file__).resolve().parent / "hyperparams"
-ALGOS = ("ppo", "sac", "td3")
 # rl-zoo3 keys that configure the run rather than the algorithm's constructor.
 _RUN_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "noise_type", "noise_std", "env_wrapper")
 
@@ -240,7 +241,7 @@ def _train_files(cfg: TrainConfig, out: Path, *, progress_bar: bool, tensorboard
     norm = _normalize_kwargs(hp.get("normalize"))
     if norm is not None:
         venv = VecNormalize(venv, gamma=float(hp.get("gamma", 0.99)), **norm)
-    Algo = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[cfg.algo]
+    Algo = algorithm_class(cfg.algo)
     action_shape = venv.action_space.shape
     assert action_shape is not None  # the env's Box
     kwargs = _algo_kwargs(cfg.algo, hp, action_shape[0])
